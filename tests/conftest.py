@@ -1,0 +1,18 @@
+"""Shared fixtures: a seeded random generator and floating-point errors that raise."""
+
+import numpy as np
+import pytest
+
+
+@pytest.fixture(autouse=True)
+def _fp_errors_raise():
+    """Division by zero, overflow and invalid operations are bugs: make them raise."""
+    old = np.seterr(divide="raise", over="raise", invalid="raise", under="ignore")
+    yield
+    np.seterr(**old)
+
+
+@pytest.fixture
+def rng():
+    """A seeded generator: every random test is reproducible."""
+    return np.random.default_rng(20250812)

@@ -1,0 +1,1 @@
+"""Case files, the runner, sweeps and the named verifications."""

@@ -1,0 +1,1 @@
+"""The coupled time loop: tracking, adhesion adjudication, deposition maps, sticking risk."""

@@ -1,0 +1,1 @@
+"""Fuel properties and the Taylor–Hood Stokes / Navier–Stokes solve of the clearance."""

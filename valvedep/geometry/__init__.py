@@ -1,0 +1,1 @@
+"""Parametric spool-valve clearance scenes, meshed for scikit-fem, with tagged walls."""
