@@ -50,7 +50,8 @@ def _cmd_criterion(args) -> int:
 
 
 def _cmd_calibrate(args) -> int:
-    from .particles.calibration import calibrate_from_csv, write_calibration
+    from .particles.calibration import write_calibration
+    from .particles.calibration_fit import calibrate_from_csv
     cal = calibrate_from_csv(args.data, height_step=parse_quantity(args.step, "length"))
     write_calibration(cal, args.out)
     print(cal.summary())

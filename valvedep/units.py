@@ -87,7 +87,7 @@ def parse_quantity(value: str | float | int, kind: str, default_unit: str | None
         other = [k for k, t in _UNITS.items() if unit in t] + (
             ["temperature"] if unit in _TEMPERATURE_OFFSETS else [])
         hint = f" ({unit!r} is a unit of {other[0]})" if other else ""
-        raise UnitError(f"unit {unit!r} in {value!r} is not a {kind} unit{hint}; allowed: "
+        raise UnitError(f"unit {unit!r} in {value!r} is not a unit of {kind}{hint}; allowed: "
                         f"{', '.join(u for u, f in table.items() if f is not None)}")
     return number * factor
 
