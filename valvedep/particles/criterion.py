@@ -230,3 +230,22 @@ def format_assessment(a: dict) -> str:
             f"W2 = {a['W2']:.6g}, restitution = {a['restitution']:.4g}",
         ]
     return "\n".join(lines)
+
+
+def yield_pressure_from_restitution(e: float, V_ref: float, particle: Body, target: Body) -> float:
+    """Yield pressure p_y (Pa) for which the Thornton–Ning plastic restitution (without the
+    adhesive term) equals ``e`` at impact speed ``V_ref`` (m/s) for this pair.
+
+    Inverts e²(x) = (6√3/5)(1 − x²/6)[x/(x + 2 sqrt(6/5 − x²/5))]^{1/2} for x = V_y/V_ref,
+    then V_y = 3.194 (p_y⁵ R*³/(E*⁴ m*))^{1/2} for p_y. This is how the gum's p_y of
+    :mod:`valvedep.particles.materials` was chosen (e = 0.12 at 1 m/s on an iron plate).
+    """
+    from scipy.optimize import brentq
+
+    if not 0.0 < e < 1.0:
+        raise InputError(f"restitution {e!r} must lie in (0, 1)")
+    x = brentq(lambda x: float(contact.thornton_ning_restitution(1.0, x, 0.0)) - e,
+               1e-15, 1.0, xtol=1e-16, rtol=1e-14)
+    pair = pair_properties(particle, target)
+    V_y = x * V_ref
+    return ((V_y / contact.TN_YIELD) ** 2 * pair.E_eff**4 * pair.m_eff / pair.R_eff**3) ** 0.2

@@ -1,0 +1,100 @@
+"""Calibrations: the shipped files are what the fits compute; the fit recovers known ψ."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from valvedep import CalibrationError, InputError
+from valvedep.particles.calibration import load_calibration, pair_key, write_calibration
+from valvedep.particles.calibration_fit import (_interval_loglik, bundled_drop_tests,
+                                                fit_drop_tests, fit_theory, read_drop_table)
+from valvedep.particles.criterion import critical_drop_height, make_body
+from scipy import stats
+
+
+@pytest.mark.parametrize("name, fit", [("paper-theory", fit_theory), ("drop-tests", fit_drop_tests)])
+def test_shipped_calibrations_equal_a_fresh_fit(name, fit):
+    shipped = load_calibration(name)
+    fresh = fit(read_drop_table(bundled_drop_tests()))
+    assert shipped.pairs.keys() == fresh.pairs.keys()
+    for key in fresh.pairs:
+        assert shipped.pairs[key] == pytest.approx(fresh.pairs[key], rel=1e-6)
+    assert shipped.surrogates == fresh.surrogates
+
+
+def test_pair_keys_are_symmetric_for_particles_only():
+    assert pair_key("iron", "colloid", False) == pair_key("colloid", "iron", False)
+    assert pair_key("colloid", "iron", True) == "colloid/iron/plate"
+
+
+def test_interval_likelihood_equals_the_direct_normal_probability():
+    mu, sigma = np.log(np.array([0.05, 0.1, 0.2])), 0.2
+    lo, hi = np.array([0.04, 0.0, 0.6]), np.array([0.05, 0.01, 0.61])
+    direct = np.log(stats.norm.cdf((np.log(hi) - mu) / sigma)
+                    - stats.norm.cdf((np.log(np.where(lo > 0, lo, 1e-300)) - mu) / sigma))
+    assert _interval_loglik(mu, sigma, lo, hi) == pytest.approx(direct.sum(), rel=1e-9)
+
+
+def test_interval_fit_recovers_a_known_adhesion_constant(tmp_path, rng):
+    """Synthetic drop tests: true critical heights from ψ_true with 10 % log-normal scatter,
+    recorded at the 1 cm step above (the first height that rebounds). The interval fit must
+    recover ψ_true and σ; plain midpoint least squares is biased by the rounding."""
+    psi_true, sigma_true = 1.5e6, 0.10
+    cal_true = {"pairs": {"colloid/iron/plate": psi_true}}
+    path = tmp_path / "true.json"
+    path.write_text(json.dumps(cal_true))
+    lines = ["particle_material,particle_diameter_mm,target_material,target_diameter_mm,angle_deg,height_m"]
+    for d in (0.5, 0.75, 1.0, 1.25, 1.5):
+        h_true = critical_drop_height(make_body("colloid", d * 1e-3), make_body("iron", None), 0.0, str(path))
+        for h in h_true * np.exp(sigma_true * rng.standard_normal(60)):
+            lines.append(f"colloid,{d},iron,plate,0,{math.ceil(h / 0.01) * 0.01:.2f}")
+    csv = tmp_path / "synthetic.csv"
+    csv.write_text("\n".join(lines) + "\n")
+    cal = fit_drop_tests(read_drop_table(csv))
+    assert cal.pairs["colloid/iron/plate"] == pytest.approx(psi_true, rel=0.03)
+    assert cal.details["_fit"]["sigma_log"] == pytest.approx(sigma_true, rel=0.2)
+
+
+def test_user_table_round_trip_through_a_file(tmp_path):
+    csv = tmp_path / "my_gum.csv"
+    csv.write_text("# my tests\nparticle_material,particle_diameter_mm,target_material,"
+                   "target_diameter_mm,angle_deg,trial1_m,trial2_m\n"
+                   "colloid,1.0,iron,plate,0,0.06,0.07\ncolloid,0.5,iron,plate,0,0.13,\n")
+    table = read_drop_table(csv)
+    assert len(table) == 3
+    cal = fit_drop_tests(table, name="my_gum")
+    out = tmp_path / "my_gum.json"
+    write_calibration(cal, out)
+    loaded = load_calibration(str(out))
+    assert loaded.pairs == pytest.approx(cal.pairs)
+    h = critical_drop_height(make_body("colloid", 1e-3), make_body("iron", None), 0.0, str(out))
+    assert 0.04 < h < 0.09
+
+
+@pytest.mark.parametrize("content, word", [
+    ("particle_material,target_material,height_m\ncolloid,iron,0.1\n", "particle_diameter"),
+    ("particle_material,particle_diameter_mm,target_material,target_diameter_mm\ncolloid,1,iron,plate\n", "height"),
+    ("particle_material,particle_diameter_mm,target_material,target_diameter_mm,height_m\ncolloid,abc,iron,plate,0.1\n", "abc"),
+    ("particle_material,particle_diameter_mm,target_material,target_diameter_mm,height_m\ncolloid,1,iron,plate,-0.1\n", "positive"),
+    ("particle_material,particle_diameter_mm,target_material,target_diameter_mm,angle_deg,height_m\ncolloid,1,iron,plate,95,0.1\n", "angle"),
+    ("", "no header"),
+])
+def test_bad_drop_tables_name_the_problem(tmp_path, content, word):
+    csv = tmp_path / "bad.csv"
+    csv.write_text(content)
+    with pytest.raises(InputError, match=word):
+        read_drop_table(csv)
+
+
+def test_unknown_or_malformed_calibration_files(tmp_path):
+    with pytest.raises(CalibrationError, match="nope"):
+        load_calibration("nope")
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"pairs": {"colloid/iron/plate": -3}}')
+    with pytest.raises(CalibrationError, match="positive"):
+        load_calibration(str(bad))
+    bad.write_text("not json")
+    with pytest.raises(CalibrationError, match="cannot read"):
+        load_calibration(str(bad))
