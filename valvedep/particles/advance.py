@@ -1,0 +1,311 @@
+"""The compiled per-particle advance: locate → interpolate → relax (exponential step) →
+detect wall contact / escape / blocking, repeated in sub-steps up to the step's end time.
+
+Each particle is independent here, so :func:`advance_step` runs over particles with
+``numba.prange``; particle–particle contacts are found afterwards by
+:mod:`valvedep.particles.collisions` on the chords each particle travelled.
+
+Sub-step rule: h ≤ P_CFL · size(e) / max(|v|, |u|, |w|), size(e) the smallest altitude of the
+element, so a particle crosses at most one edge per sub-step (and the neighbour walk ends
+after at most one move).
+
+Contact time: if the end of a sub-step is closer than r to a wall (or outside the mesh), the
+instant of first contact is found by bisection on the exact in-step trajectory x(s), s ∈ [0, h]
+(60 halvings: |Δs| ≤ 1e-18 h); the particle is left at the last non-penetrating instant with
+its velocity there, its clock at that time, and a wall event recorded. If no wall is within r
+of the first point outside the mesh, the particle crossed an open boundary and is ESCAPED.
+
+Per-particle event slots written here (preallocated by the tracker)
+--------------------------------------------------------------------
+ev_kind : (n,) int8 — 0 none, 1 wall contact (EV_WALL), 2 particle contact (EV_PAIR)
+ev_other : (n,) int64 — the wall segment (EV_WALL) or the partner particle (EV_PAIR)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from . import state as st
+from .forces import (P_AXI, P_CFL, P_GAP_CHECK, P_GAP_MIN, P_MAX_SUB, P_MU, P_ORDER, P_PG,
+                     P_RHO_F, relaxation, target_velocity)
+from .integrate import relax_2d
+from .interpolate import p1_gradient, p1_value, p2_laplacian, p2_velocity
+from .locate import grid_cell, locate
+from .walls import nearest_walls
+
+EV_NONE = 0
+EV_WALL = 1
+EV_PAIR = 2
+
+#: A particle touches a wall when its centre is closer than r (1 − CONTACT_TOL).
+CONTACT_TOL = 1e-9
+#: Halvings of the sub-step in the contact-time bisection.
+BISECTIONS = 60
+
+
+@njit(cache=True)
+def fluid_at(x, y, e, l1, l2, inv, elements, elem_p2, velocity, pressure, prm):
+    """Fluid velocity, velocity gradient and (−∇p + μ∇²u)/ρ_f at a located point.
+
+    Returns (ux, uy, uxx, uxy, uyx, uyy, sgx, sgy, ok) with ok False if any is not finite.
+    """
+    ux, uy, uxx, uxy, uyx, uyy = p2_velocity(e, l1, l2, inv, elem_p2, velocity)
+    sgx = 0.0
+    sgy = 0.0
+    if prm[P_PG] == 2.0:
+        dpx, dpy = p1_gradient(e, inv, elements, pressure)
+        lx, ly = p2_laplacian(e, inv, elem_p2, velocity)
+        if prm[P_AXI] != 0.0 and y > 0.0:       # r–z vector Laplacian, no swirl
+            lx += uxy / y
+            ly += uyy / y - uy / (y * y)
+        sgx = (-dpx + prm[P_MU] * lx) / prm[P_RHO_F]
+        sgy = (-dpy + prm[P_MU] * ly) / prm[P_RHO_F]
+    ok = np.isfinite(ux + uy + uxx + uxy + uyx + uyy + sgx + sgy)
+    return ux, uy, uxx, uxy, uyx, uyy, sgx, sgy, ok
+
+
+@njit(cache=True)
+def local_gap(x, y, e, vx, vy, r, origin, inv, neighbors, elements, grid, gstart, gitems,
+              gaps):
+    """Smallest local gap (m) at the centre and one radius ahead along (vx, vy)."""
+    e0, l1, l2 = locate(x, y, e, origin, inv, neighbors, grid, gstart, gitems)
+    if e0 < 0:
+        return np.inf
+    g = p1_value(e0, l1, l2, elements, gaps)
+    sp = np.sqrt(vx * vx + vy * vy)
+    if sp > 0.0:
+        qx = x + r * vx / sp
+        qy = y + r * vy / sp
+        eq, m1, m2 = locate(qx, qy, e0, origin, inv, neighbors, grid, gstart, gitems)
+        if eq >= 0:
+            g = min(g, p1_value(eq, m1, m2, elements, gaps))
+    return g
+
+
+@njit(cache=True)
+def advance_one(i, t_end, pos, vel, diam, rho, status, reason, elem, clock, fate_time,
+                fate_pos, fate_tag, ev_kind, ev_other, origin, inv, size, neighbors,
+                elements, elem_p2, velocity, pressure, grid, gstart, gitems, wstart, witems,
+                segs, seg_tags, gaps, prm):
+    """Advance particle i from ``clock[i]`` to ``t_end`` (or to its first contact/fate)."""
+    ev_kind[i] = EV_NONE
+    ev_other[i] = -1
+    x = pos[i, 0]
+    y = pos[i, 1]
+    vx = vel[i, 0]
+    vy = vel[i, 1]
+    d = diam[i]
+    r = 0.5 * d
+    rp = rho[i]
+    t = clock[i]
+    lim = r * (1.0 - CONTACT_TOL)
+    e, l1, l2 = locate(x, y, elem[i], origin, inv, neighbors, grid, gstart, gitems)
+    if e < 0:
+        status[i] = st.ERROR
+        reason[i] = st.OUTSIDE_MESH
+        fate_time[i] = t
+        fate_pos[i, 0] = x
+        fate_pos[i, 1] = y
+        return
+    # ---- seat: a particle overlapping a wall (started on it, at a corner, after a merge)
+    # is pushed out along the wall normal; one wedged between walls is BLOCKED.
+    s1, d1, tp, nx, ny, s2, d2 = nearest_walls(x, y, grid_cell(x, y, grid), wstart, witems,
+                                               segs)
+    it = 0
+    while s1 >= 0 and d1 < lim and it < 8:
+        push = r - d1
+        x += nx * push
+        y += ny * push
+        s1, d1, tp, nx, ny, s2, d2 = nearest_walls(x, y, grid_cell(x, y, grid), wstart,
+                                                   witems, segs)
+        it += 1
+    if s1 >= 0 and d1 < lim:
+        x = pos[i, 0]
+        y = pos[i, 1]
+        status[i] = st.BLOCKED
+        fate_time[i] = t
+        fate_pos[i, 0] = x
+        fate_pos[i, 1] = y
+        fate_tag[i] = seg_tags[s1]
+        return
+    e, l1, l2 = locate(x, y, e, origin, inv, neighbors, grid, gstart, gitems)
+    if e < 0:
+        status[i] = st.ERROR
+        reason[i] = st.OUTSIDE_MESH
+        fate_time[i] = t
+        fate_pos[i, 0] = pos[i, 0]
+        fate_pos[i, 1] = pos[i, 1]
+        return
+    gap_check = prm[P_GAP_CHECK] != 0.0 and d > prm[P_GAP_MIN]
+    if gap_check:
+        if local_gap(x, y, e, vx, vy, r, origin, inv, neighbors, elements, grid, gstart,
+                     gitems, gaps) < d:
+            status[i] = st.BLOCKED
+            fate_time[i] = t
+            fate_pos[i, 0] = x
+            fate_pos[i, 1] = y
+            fate_tag[i] = seg_tags[s1] if s1 >= 0 else st.NO_TAG
+            pos[i, 0] = x
+            pos[i, 1] = y
+            elem[i] = e
+            return
+    order2 = prm[P_ORDER] >= 2.0
+    cfl = prm[P_CFL]
+    max_sub = int(prm[P_MAX_SUB])
+    nsub = 0
+    while t < t_end:
+        if nsub >= max_sub:
+            status[i] = st.ERROR
+            reason[i] = st.SUBSTEP_LIMIT
+            fate_time[i] = t
+            fate_pos[i, 0] = x
+            fate_pos[i, 1] = y
+            break
+        nsub += 1
+        ux, uy, uxx, uxy, uyx, uyy, sgx, sgy, ok = fluid_at(
+            x, y, e, l1, l2, inv, elements, elem_p2, velocity, pressure, prm)
+        if not ok:
+            status[i] = st.ERROR
+            reason[i] = st.NONFINITE_FIELD
+            fate_time[i] = t
+            fate_pos[i, 0] = x
+            fate_pos[i, 1] = y
+            break
+        tau_n, tau_t, ax, ay = relaxation(ux, uy, uxx, uxy, uyx, uyy, sgx, sgy, vx, vy, d,
+                                          rp, d1, d2, nx, ny, prm)
+        w0x, w0y = target_velocity(ux, uy, ax, ay, tau_n, tau_t, nx, ny)
+        speed = max(np.sqrt(vx * vx + vy * vy), np.sqrt(ux * ux + uy * uy),
+                    np.sqrt(w0x * w0x + w0y * w0y))
+        h = t_end - t
+        full = True
+        if speed * h > cfl * size[e]:
+            h = cfl * size[e] / speed
+            full = False
+        kx = 0.0
+        ky = 0.0
+        x1, y1, vx1, vy1 = relax_2d(x, y, vx, vy, w0x, w0y, 0.0, 0.0, tau_n, tau_t, nx, ny, h)
+        if order2:
+            ep, p1, p2 = locate(x1, y1, e, origin, inv, neighbors, grid, gstart, gitems)
+            if ep >= 0:
+                qx, qy, qxx, qxy, qyx, qyy, rgx, rgy, ok = fluid_at(
+                    x1, y1, ep, p1, p2, inv, elements, elem_p2, velocity, pressure, prm)
+                if not ok:
+                    status[i] = st.ERROR
+                    reason[i] = st.NONFINITE_FIELD
+                    fate_time[i] = t
+                    fate_pos[i, 0] = x
+                    fate_pos[i, 1] = y
+                    break
+                tq_n, tq_t, bx, by = relaxation(qx, qy, qxx, qxy, qyx, qyy, rgx, rgy, vx1,
+                                                vy1, d, rp, d1, d2, nx, ny, prm)
+                w1x, w1y = target_velocity(qx, qy, bx, by, tau_n, tau_t, nx, ny)
+                kx = (w1x - w0x) / h
+                ky = (w1y - w0y) / h
+                x1, y1, vx1, vy1 = relax_2d(x, y, vx, vy, w0x, w0y, kx, ky, tau_n, tau_t,
+                                            nx, ny, h)
+        if not np.isfinite(x1 + y1 + vx1 + vy1):
+            status[i] = st.ERROR
+            reason[i] = st.NONFINITE_STATE
+            fate_time[i] = t
+            fate_pos[i, 0] = x
+            fate_pos[i, 1] = y
+            break
+        e1, m1, m2 = locate(x1, y1, e, origin, inv, neighbors, grid, gstart, gitems)
+        c1 = grid_cell(x1, y1, grid)
+        q1, qd1, qt, qnx, qny, q2, qd2 = nearest_walls(x1, y1, c1, wstart, witems, segs)
+        if e1 < 0 or (q1 >= 0 and qd1 < lim):
+            # ---- first contact (or first exit) inside the sub-step, by bisection
+            lo = 0.0
+            hi = h
+            for _ in range(BISECTIONS):
+                mid = 0.5 * (lo + hi)
+                xm, ym, vmx, vmy = relax_2d(x, y, vx, vy, w0x, w0y, kx, ky, tau_n, tau_t,
+                                            nx, ny, mid)
+                em, a1, a2 = locate(xm, ym, e, origin, inv, neighbors, grid, gstart, gitems)
+                dm = np.inf
+                if em >= 0:
+                    sm, dm, tm, mx, my, sm2, dm2 = nearest_walls(
+                        xm, ym, grid_cell(xm, ym, grid), wstart, witems, segs)
+                if em < 0 or dm < lim:
+                    hi = mid
+                else:
+                    lo = mid
+            xl, yl, vlx, vly = relax_2d(x, y, vx, vy, w0x, w0y, kx, ky, tau_n, tau_t, nx,
+                                        ny, lo)
+            xh, yh, vhx, vhy = relax_2d(x, y, vx, vy, w0x, w0y, kx, ky, tau_n, tau_t, nx,
+                                        ny, hi)
+            el, a1, a2 = locate(xl, yl, e, origin, inv, neighbors, grid, gstart, gitems)
+            if el < 0:
+                el = e
+            sh, dh, th, hx, hy, sh2, dh2 = nearest_walls(xh, yh, grid_cell(xh, yh, grid),
+                                                         wstart, witems, segs)
+            x = xl
+            y = yl
+            vx = vlx
+            vy = vly
+            e = el
+            t = t + lo
+            if sh >= 0 and dh < r * (1.0 + 1e-6):
+                ev_kind[i] = EV_WALL
+                ev_other[i] = sh
+            else:
+                status[i] = st.ESCAPED
+                fate_time[i] = t
+                fate_pos[i, 0] = xh
+                fate_pos[i, 1] = yh
+            break
+        x = x1
+        y = y1
+        vx = vx1
+        vy = vy1
+        e = e1
+        l1 = m1
+        l2 = m2
+        s1 = q1
+        d1 = qd1
+        nx = qnx
+        ny = qny
+        d2 = qd2
+        t = t_end if full else t + h
+        if gap_check:
+            if local_gap(x, y, e, vx, vy, r, origin, inv, neighbors, elements, grid, gstart,
+                         gitems, gaps) < d:
+                status[i] = st.BLOCKED
+                fate_time[i] = t
+                fate_pos[i, 0] = x
+                fate_pos[i, 1] = y
+                fate_tag[i] = seg_tags[s1] if s1 >= 0 else st.NO_TAG
+                break
+    pos[i, 0] = x
+    pos[i, 1] = y
+    vel[i, 0] = vx
+    vel[i, 1] = vy
+    elem[i] = e
+    clock[i] = t
+
+
+@njit(cache=True, parallel=True)
+def advance_step(t_end, pos, vel, diam, rho, status, reason, elem, clock, fate_time,
+                 fate_pos, fate_tag, ev_kind, ev_other, snap_pos, snap_vel, snap_time,
+                 origin, inv, size, neighbors, elements, elem_p2, velocity, pressure, grid,
+                 gstart, gitems, wstart, witems, segs, seg_tags, gaps, prm):
+    """Advance every ACTIVE particle whose clock is before ``t_end`` (parallel over particles).
+
+    The state at the start of the step is copied into ``snap_pos`` (n, 2), ``snap_vel``
+    (n, 2) and ``snap_time`` (n,) for the particle–particle narrow phase.
+    """
+    n = pos.shape[0]
+    for i in prange(n):
+        snap_pos[i, 0] = pos[i, 0]
+        snap_pos[i, 1] = pos[i, 1]
+        snap_vel[i, 0] = vel[i, 0]
+        snap_vel[i, 1] = vel[i, 1]
+        snap_time[i] = clock[i]
+        ev_kind[i] = EV_NONE
+        ev_other[i] = -1
+        if status[i] == st.ACTIVE and clock[i] < t_end:
+            advance_one(i, t_end, pos, vel, diam, rho, status, reason, elem, clock,
+                        fate_time, fate_pos, fate_tag, ev_kind, ev_other, origin, inv, size,
+                        neighbors, elements, elem_p2, velocity, pressure, grid, gstart,
+                        gitems, wstart, witems, segs, seg_tags, gaps, prm)

@@ -1,0 +1,353 @@
+"""Particle–particle contacts and the momentum-conserving outcome operators.
+
+Detection (after each step of :func:`valvedep.particles.advance.advance_step`)
+-----------------------------------------------------------------------------
+Each particle's motion over the step is taken as its chord from the step-start snapshot
+(t_s, x_s) to its current state (t_e, x_e); deposited particles are fixed targets.
+
+* Broad phase: a uniform cell list (counting sort of the chord midpoints into square cells
+  of side L = max diameter + longest chord, so every possible pair lies in the 3 × 3 cells
+  around a particle's cell). ``benchmarks/tracker.py`` measures it against a
+  ``scipy.spatial.cKDTree.query_pairs`` rebuilt per step.
+* Narrow phase, exact for the chords: with the relative position r(τ) = r0 + w τ over the
+  common time interval, first contact is the smaller root of |r0 + w τ|² = (R_i + R_j)²,
+  τ = 2c / (−b + √(b² − 4ac)) with a = w·w, b = 2 r0·w, c = |r0|² − (R_i + R_j)², taken when
+  b < 0 (approaching). Pairs already overlapping count only when approaching (r0·w < 0).
+* Resolution: every particle keeps its earliest candidate; a pair is accepted when the choice
+  is mutual (or the partner is deposited). Both particles are rewound along their chords to
+  the contact time (velocity interpolated linearly between the snapshot and the end), which
+  supersedes a later wall contact found in the same step.
+
+Outcome operators (applied by the coupling layer's adjudication through
+:func:`apply_outcomes`)
+------------------------------------------------------------------------------------------
+* rebound, wall: v' = u_w + e_t (v − u_w)_t t − e_n (v − u_w)_n n
+* rebound, pair: with m* = m_i m_j/(m_i + m_j), g = v_i − v_j, g' = e_t g_t t − e_n g_n n,
+  v_i' = v_i + m*(g' − g)/m_i, v_j' = v_j − m*(g' − g)/m_j (momentum conserved exactly;
+  kinetic energy of the normal relative motion scaled by e_n²)
+* stick, wall: DEPOSITED at the contact point, velocity zero
+* stick, pair, both active: agglomerate — the heavier particle survives with the combined
+  volume (d = (d_i³ + d_j³)^⅓), the combined mass (density m/V), the mass-weighted velocity
+  and the centre of mass; the other becomes AGGLOMERATED with ``partner`` = survivor
+* stick, pair, partner deposited: the particle is DEPOSITED on the deposit (the deposit grows;
+  the wall takes the momentum)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from . import state as st
+from .advance import EV_PAIR, EV_WALL
+from .walls import segment_closest, segment_normal
+
+#: Outcome codes handed back by an adjudicator, one per event.
+REBOUND = 0
+STICK = 1
+
+
+@njit(cache=True)
+def chord_at(i, t, snap_pos, snap_time, pos, clock):
+    """Position of particle i at time t on its chord over the step (m)."""
+    t0 = snap_time[i]
+    t1 = clock[i]
+    if t1 > t0:
+        f = (t - t0) / (t1 - t0)
+        return (snap_pos[i, 0] + f * (pos[i, 0] - snap_pos[i, 0]),
+                snap_pos[i, 1] + f * (pos[i, 1] - snap_pos[i, 1]))
+    return pos[i, 0], pos[i, 1]
+
+
+@njit(cache=True)
+def first_contact_time(r0x, r0y, wx, wy, rsum, tmax):
+    """Smallest τ ∈ [0, tmax] with |r0 + w τ| = rsum while approaching, or −1 (no contact).
+
+    Parameters: r0 relative position (m), w relative velocity (m/s), rsum = R_i + R_j (m),
+    tmax (s).
+    """
+    c = r0x * r0x + r0y * r0y - rsum * rsum
+    b = 2.0 * (r0x * wx + r0y * wy)
+    if b >= 0.0:
+        return -1.0                        # separating or at rest relative to each other
+    if c <= 0.0:
+        return 0.0                         # overlapping and approaching: contact now
+    a = wx * wx + wy * wy
+    disc = b * b - 4.0 * a * c
+    if disc < 0.0:
+        return -1.0
+    tau = 2.0 * c / (-b + np.sqrt(disc))
+    if tau <= tmax:
+        return tau
+    return -1.0
+
+
+@njit(cache=True)
+def build_cells(px, py, active, lo_x, lo_y, cell, nx, ny, cell_start, cell_items, pcell):
+    """Counting sort of the participating particles into an nx × ny grid of side ``cell``.
+
+    ``cell_start`` (≥ nx*ny + 1,) and ``cell_items``, ``pcell`` (n,) are preallocated.
+    """
+    n = px.shape[0]
+    ncell = nx * ny
+    for c in range(ncell + 1):
+        cell_start[c] = 0
+    for i in range(n):
+        if active[i]:
+            ix = min(max(int((px[i] - lo_x) / cell), 0), nx - 1)
+            iy = min(max(int((py[i] - lo_y) / cell), 0), ny - 1)
+            c = ix * ny + iy
+            pcell[i] = c
+            cell_start[c + 1] += 1
+        else:
+            pcell[i] = -1
+    for c in range(ncell):
+        cell_start[c + 1] += cell_start[c]
+    # fill using pcell as cursor source; cell_items indexed from cell_start
+    for c in range(ncell, 0, -1):
+        cell_start[c] = cell_start[c - 1]
+    cell_start[0] = 0
+    for i in range(n):
+        c = pcell[i]
+        if c >= 0:
+            cell_items[cell_start[c + 1]] = i
+            cell_start[c + 1] += 1
+
+
+@njit(cache=True, parallel=True)
+def pair_candidates(pos, clock, diam, status, snap_pos, snap_time, mid, lo_x, lo_y, cell,
+                    nx, ny, cell_start, cell_items, pcell, best_t, best_j):
+    """Earliest contact candidate of every ACTIVE particle (prange over particles).
+
+    ``mid`` (n, 2) holds the chord midpoints used for the cell list. Writes ``best_t[i]``
+    (s, inf if none) and ``best_j[i]`` (-1 if none).
+    """
+    n = pos.shape[0]
+    for i in prange(n):
+        best_t[i] = np.inf
+        best_j[i] = -1
+        if status[i] != st.ACTIVE or pcell[i] < 0:
+            continue
+        c = pcell[i]
+        ix = c // ny
+        iy = c - ix * ny
+        ts_i = snap_time[i]
+        te_i = clock[i]
+        for ox in range(-1, 2):
+            jx = ix + ox
+            if jx < 0 or jx >= nx:
+                continue
+            for oy in range(-1, 2):
+                jy = iy + oy
+                if jy < 0 or jy >= ny:
+                    continue
+                cj = jx * ny + jy
+                for k in range(cell_start[cj], cell_start[cj + 1]):
+                    j = cell_items[k]
+                    if j == i:
+                        continue
+                    dep = status[j] == st.DEPOSITED
+                    if dep:
+                        ta = ts_i
+                        tb = te_i
+                    else:
+                        ta = max(ts_i, snap_time[j])
+                        tb = min(te_i, clock[j])
+                    if tb < ta:
+                        continue
+                    xi, yi = chord_at(i, ta, snap_pos, snap_time, pos, clock)
+                    wix = 0.0
+                    wiy = 0.0
+                    if te_i > ts_i:
+                        wix = (pos[i, 0] - snap_pos[i, 0]) / (te_i - ts_i)
+                        wiy = (pos[i, 1] - snap_pos[i, 1]) / (te_i - ts_i)
+                    if dep:
+                        xj = pos[j, 0]
+                        yj = pos[j, 1]
+                        wjx = 0.0
+                        wjy = 0.0
+                    else:
+                        xj, yj = chord_at(j, ta, snap_pos, snap_time, pos, clock)
+                        wjx = 0.0
+                        wjy = 0.0
+                        if clock[j] > snap_time[j]:
+                            wjx = (pos[j, 0] - snap_pos[j, 0]) / (clock[j] - snap_time[j])
+                            wjy = (pos[j, 1] - snap_pos[j, 1]) / (clock[j] - snap_time[j])
+                    tau = first_contact_time(xi - xj, yi - yj, wix - wjx, wiy - wjy,
+                                             0.5 * (diam[i] + diam[j]), tb - ta)
+                    if tau >= 0.0:
+                        tc = ta + tau
+                        if tc < best_t[i] or (tc == best_t[i] and j < best_j[i]):
+                            best_t[i] = tc
+                            best_j[i] = j
+
+
+@njit(cache=True)
+def resolve_pairs(pos, vel, clock, status, snap_pos, snap_vel, snap_time, best_t, best_j,
+                  ev_kind, ev_other):
+    """Accept mutual earliest candidates (or hits on deposits), rewind both particles to the
+    contact time and record EV_PAIR events. Returns the number of accepted pairs."""
+    n = pos.shape[0]
+    count = 0
+    for i in range(n):
+        j = best_j[i]
+        if j < 0:
+            continue
+        dep = status[j] == st.DEPOSITED
+        if not dep and (best_j[j] != i or j < i):
+            continue
+        tc = best_t[i]
+        for k in (i, j):
+            if k == j and dep:
+                continue
+            t0 = snap_time[k]
+            t1 = clock[k]
+            f = 0.0
+            if t1 > t0:
+                f = (tc - t0) / (t1 - t0)
+            xk, yk = chord_at(k, tc, snap_pos, snap_time, pos, clock)
+            vel[k, 0] = snap_vel[k, 0] + f * (vel[k, 0] - snap_vel[k, 0])
+            vel[k, 1] = snap_vel[k, 1] + f * (vel[k, 1] - snap_vel[k, 1])
+            pos[k, 0] = xk
+            pos[k, 1] = yk
+            clock[k] = tc
+            ev_kind[k] = EV_PAIR
+        ev_other[i] = j
+        if not dep:
+            ev_other[j] = i
+        count += 1
+    return count
+
+
+# ------------------------------------------------------------------ outcome operators
+@njit(cache=True)
+def rebound_wall(vx, vy, uwx, uwy, nx, ny, e_n, e_t):
+    """Velocity after a wall rebound: normal component of v − u_w reversed and scaled by
+    e_n, tangential scaled by e_t (n: unit normal into the fluid)."""
+    gx = vx - uwx
+    gy = vy - uwy
+    gn = gx * nx + gy * ny
+    gt = -gx * ny + gy * nx
+    gn = -e_n * gn if gn < 0.0 else gn
+    gt = e_t * gt
+    return uwx + gn * nx - gt * ny, uwy + gn * ny + gt * nx
+
+
+@njit(cache=True)
+def rebound_pair(v1x, v1y, v2x, v2y, m1, m2, nx, ny, e_n, e_t):
+    """Velocities after a two-particle rebound (n: unit vector from 2 to 1).
+
+    Momentum m1 v1 + m2 v2 is conserved; the normal relative velocity is reversed and scaled
+    by e_n (only if approaching), the tangential relative velocity scaled by e_t.
+    """
+    gx = v1x - v2x
+    gy = v1y - v2y
+    gn = gx * nx + gy * ny
+    gt = -gx * ny + gy * nx
+    gn1 = -e_n * gn if gn < 0.0 else gn
+    gt1 = e_t * gt
+    dgx = (gn1 - gn) * nx - (gt1 - gt) * ny
+    dgy = (gn1 - gn) * ny + (gt1 - gt) * nx
+    ms = m1 * m2 / (m1 + m2)
+    return (v1x + ms * dgx / m1, v1y + ms * dgy / m1,
+            v2x - ms * dgx / m2, v2y - ms * dgy / m2)
+
+
+@njit(cache=True)
+def merge_pair(x1, y1, v1x, v1y, d1, m1, x2, y2, v2x, v2y, d2, m2):
+    """Agglomerate two spheres: (x, y, vx, vy, d, rho) of the merged particle.
+
+    Volume and mass add, the velocity is mass-weighted (momentum conserved), the position is
+    the centre of mass.
+    """
+    m = m1 + m2
+    d = (d1 * d1 * d1 + d2 * d2 * d2) ** (1.0 / 3.0)
+    vol = np.pi * d * d * d / 6.0
+    return ((m1 * x1 + m2 * x2) / m, (m1 * y1 + m2 * y2) / m,
+            (m1 * v1x + m2 * v2x) / m, (m1 * v1y + m2 * v2y) / m, d, m / vol)
+
+
+@njit(cache=True)
+def apply_outcomes_kernel(kind, pi, pj, seg, cx, cy, nx, ny, outcome, e_n, e_t, pos, vel,
+                          diam, rho, status, clock, fate_time, fate_pos, fate_tag, partner,
+                          wall_velocity, seg_tags):
+    """Apply one outcome per event (serially, in event order); see the module docstring."""
+    for k in range(kind.shape[0]):
+        i = pi[k]
+        if status[i] != st.ACTIVE:
+            continue
+        if kind[k] == EV_WALL:
+            s = seg[k]
+            if outcome[k] == STICK:
+                status[i] = st.DEPOSITED
+                vel[i, 0] = 0.0
+                vel[i, 1] = 0.0
+                fate_time[i] = clock[i]
+                fate_pos[i, 0] = cx[k]
+                fate_pos[i, 1] = cy[k]
+                fate_tag[i] = seg_tags[s]
+            else:
+                vel[i, 0], vel[i, 1] = rebound_wall(vel[i, 0], vel[i, 1], wall_velocity[s, 0],
+                                                    wall_velocity[s, 1], nx[k], ny[k],
+                                                    e_n[k], e_t[k])
+        elif kind[k] == EV_PAIR:
+            j = pj[k]
+            mi = rho[i] * np.pi * diam[i] ** 3 / 6.0
+            mj = rho[j] * np.pi * diam[j] ** 3 / 6.0
+            dep = status[j] == st.DEPOSITED
+            if status[j] != st.ACTIVE and not dep:
+                continue
+            if outcome[k] == STICK:
+                if dep:
+                    status[i] = st.DEPOSITED
+                    vel[i, 0] = 0.0
+                    vel[i, 1] = 0.0
+                    fate_time[i] = clock[i]
+                    fate_pos[i, 0] = cx[k]
+                    fate_pos[i, 1] = cy[k]
+                    fate_tag[i] = fate_tag[j]
+                    partner[i] = j
+                    continue
+                keep = i
+                gone = j
+                if mj > mi or (mj == mi and j < i):
+                    keep = j
+                    gone = i
+                x, y, ux, uy, d, rr = merge_pair(pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1],
+                                                 diam[i], mi, pos[j, 0], pos[j, 1],
+                                                 vel[j, 0], vel[j, 1], diam[j], mj)
+                pos[keep, 0] = x
+                pos[keep, 1] = y
+                vel[keep, 0] = ux
+                vel[keep, 1] = uy
+                diam[keep] = d
+                rho[keep] = rr
+                status[gone] = st.AGGLOMERATED
+                partner[gone] = keep
+                fate_time[gone] = clock[gone]
+                fate_pos[gone, 0] = x
+                fate_pos[gone, 1] = y
+                vel[gone, 0] = 0.0
+                vel[gone, 1] = 0.0
+            elif dep:
+                vel[i, 0], vel[i, 1] = rebound_wall(vel[i, 0], vel[i, 1], 0.0, 0.0, nx[k],
+                                                    ny[k], e_n[k], e_t[k])
+            else:
+                a, b, c, d = rebound_pair(vel[i, 0], vel[i, 1], vel[j, 0], vel[j, 1], mi, mj,
+                                          nx[k], ny[k], e_n[k], e_t[k])
+                vel[i, 0] = a
+                vel[i, 1] = b
+                vel[j, 0] = c
+                vel[j, 1] = d
+
+
+@njit(cache=True)
+def wall_event_geometry(px, py, s, segs):
+    """Contact point, unit normal (wall → particle) and parameter along segment s."""
+    dist, t, cx, cy = segment_closest(px, py, segs[s, 0, 0], segs[s, 0, 1], segs[s, 1, 0],
+                                      segs[s, 1, 1])
+    if dist > 0.0:
+        return cx, cy, (px - cx) / dist, (py - cy) / dist, t
+    nx, ny = segment_normal(s, segs)
+    return cx, cy, nx, ny, t
+

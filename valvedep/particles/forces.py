@@ -1,0 +1,266 @@
+"""Forces on a small sphere in the fuel: drag (Stokes × Schiller–Naumann × near-wall
+factors), gravity and buoyancy, the undisturbed-flow (pressure-gradient) force, added mass and
+Saffman lift. Every term can be switched off through the parameter array.
+
+Equation of motion (Maxey & Riley 1983, without the Basset history term)::
+
+    (m_p + C_A m_f) dv/dt = −3π μ d f_SN [f_n (v−u)_n n + f_t (v−u)_t t]
+                            + (m_p − m_f) g + (1 + C_A) m_f Du/Dt + F_L
+
+with m_p = ρ_p V, m_f = ρ_f V, V = π d³/6, C_A = 1/2 (sphere), Du/Dt = (u·∇)u in a steady
+field. Written per direction k (wall normal n, wall tangent t; x and y when no wall is near)
+it is a relaxation ``dv_k/dt = (w_k − v_k)/τ_k`` towards the *target velocity*
+``w_k = u_k + τ_k a_k`` with ``τ_k = (m_p + C_A m_f) / (3π μ d f_SN f_k)`` and
+``a = [(m_p − m_f) g + (1 + C_A) m_f Du/Dt + F_L] / (m_p + C_A m_f)``: the form the
+exponential integrator of :mod:`valvedep.particles.integrate` solves exactly.
+
+Pressure-gradient force. Maxey–Riley's undisturbed-flow force is V ∇·σ = V(−∇p + μ∇²u) =
+m_f Du/Dt. Using −V∇p alone (without the viscous part) is wrong in a clearance: in Poiseuille
+flow ∇p = μ∇²u is of order 10⁹ Pa/m and −V∇p would push a micron particle against the flow at
+metres per second, while Du/Dt = 0. Mode 1 (default) evaluates m_f (u·∇)u from the P2
+velocity gradient; mode 2 evaluates V(−∇p + μ∇²u) from the P1 pressure gradient and the
+element-wise P2 Laplacian (r–z Laplacian in axisymmetric fields), which equals mode 1 only as
+far as the discrete solution satisfies the momentum equation.
+
+References
+----------
+Schiller L., Naumann A. (1933), Z. Ver. Dtsch. Ing. 77, 318 — f_SN = 1 + 0.15 Re_p^0.687.
+Brenner H. (1961), Chem. Eng. Sci. 16, 242 — sphere moving normal to a plane wall.
+Cox R.G., Brenner H. (1967), Chem. Eng. Sci. 22, 1753 — lubrication limit of Brenner's series.
+Goldman A.J., Cox R.G., Brenner H. (1967), Chem. Eng. Sci. 22, 637 — motion parallel to a wall.
+Faxén H. (1923), Ark. Mat. Astron. Fys. 17 — far-field parallel wall correction.
+Saffman P.G. (1965), J. Fluid Mech. 22, 385; Mei R. (1992), Int. J. Multiphase Flow 18, 145.
+Maxey M.R., Riley J.J. (1983), Phys. Fluids 26, 883.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+# ---- slots of the float64 parameter array read by the kernels (see tracker.TrackerOptions)
+P_GX = 0            # gravity x, m/s² (0 when gravity is off)
+P_GY = 1            # gravity y, m/s²
+P_RHO_F = 2         # fluid density, kg/m³
+P_MU = 3            # fluid dynamic viscosity, Pa·s
+P_CA = 4            # added-mass coefficient (0 = off, 0.5 = sphere)
+P_SN = 5            # 1: Schiller–Naumann correction on, 0: pure Stokes drag
+P_PG = 6            # 0 off, 1: m_f (u·∇)u, 2: V(−∇p + μ∇²u)
+P_LIFT = 7          # 1: Saffman–Mei lift on
+P_WALL = 8          # 1: near-wall drag corrections on
+P_WALL_RANGE = 9    # H: corrections in full for h/r ≤ H, fading linearly to 0 at h/r = 2H
+P_WALL_EPS = 10     # smallest gap δ/r used in the wall factors (asperity / roughness cut-off)
+P_CFL = 11          # sub-step displacement ≤ P_CFL × element size
+P_ORDER = 12        # 1: exponential Euler, 2: exponential predictor–corrector (ETD2)
+P_AXI = 13          # 1: axisymmetric field
+P_MAX_SUB = 14      # sub-step limit per particle per step
+P_GAP_CHECK = 15    # 1: size exclusion on
+P_GAP_MIN = 16      # smallest vertex gap of the mesh, m (set by the tracker)
+P_PAIRS = 17        # 1: particle–particle contacts on
+N_PARAMS = 18
+
+#: Below this gap δ/r Brenner's series is replaced by the Cox–Brenner lubrication form.
+BRENNER_LUB_EPS = 0.05
+
+
+def _gcb_lub(eps):
+    return -(8.0 / 15.0) * math.log(eps) + 0.9588
+
+
+def _faxen(eps):
+    a = 1.0 / (1.0 + eps)
+    return 1.0 / (1.0 - 9.0 / 16.0 * a + a ** 3 / 8.0 - 45.0 / 256.0 * a ** 4 - a ** 5 / 16.0)
+
+
+def _crossing():
+    lo, hi = 0.01, 0.1          # GCB − Faxén changes sign once in this interval
+    for _ in range(100):
+        mid = 0.5 * (lo + hi)
+        if (_gcb_lub(mid) - _faxen(mid)) * (_gcb_lub(lo) - _faxen(lo)) > 0:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+#: Gap δ/r where the Goldman–Cox–Brenner lubrication form and Faxén's series are equal
+#: (≈ 0.034); the parallel factor switches there, continuously.
+GCB_FAXEN_EPS = _crossing()
+
+
+@njit(cache=True)
+def schiller_naumann(re):
+    """Drag factor f_SN = C_D Re_p / 24: 1 + 0.15 Re^0.687 for Re ≤ 1000, 0.44 Re/24 above
+    (Schiller & Naumann 1933)."""
+    if re <= 1000.0:
+        return 1.0 + 0.15 * re ** 0.687
+    return 0.44 * re / 24.0
+
+
+@njit(cache=True)
+def brenner_normal(eps):
+    """Drag factor f_n for a sphere moving normal to a plane wall, gap δ = ε r.
+
+    Brenner (1961) exact series, α = arccosh(1 + ε)::
+
+        f_n = 4/3 sinh α Σ_{n≥1} n(n+1)/((2n−1)(2n+3))
+              [ (2 sinh(2n+1)α + (2n+1) sinh 2α) / (4 sinh²(n+½)α − (2n+1)² sinh²α) − 1 ]
+
+    For ε < BRENNER_LUB_EPS the lubrication form of Cox & Brenner (1967),
+    f_n = (1/ε)(1 + ε ln(1/ε)/5 + 0.971 ε), is used (0.07 % apart at the switch).
+    """
+    if eps < BRENNER_LUB_EPS:
+        return (1.0 + 0.2 * eps * np.log(1.0 / eps) + 0.971 * eps) / eps
+    al = np.arccosh(1.0 + eps)
+    sa = np.sinh(al)
+    s2a = np.sinh(2.0 * al)
+    total = 0.0
+    for n in range(1, 400):
+        m = 2.0 * n + 1.0
+        x = m * al
+        if x > 700.0:
+            break
+        num = 2.0 * np.sinh(x) + m * s2a
+        sh = np.sinh((n + 0.5) * al)
+        den = 4.0 * sh * sh - m * m * sa * sa
+        term = n * (n + 1.0) / ((2.0 * n - 1.0) * (2.0 * n + 3.0)) * (num / den - 1.0)
+        total += term
+        if abs(term) < 1e-16 * abs(total):
+            break
+    return 4.0 / 3.0 * sa * total
+
+
+@njit(cache=True)
+def gcb_parallel(eps):
+    """Drag factor f_t for a sphere translating parallel to a plane wall, gap δ = ε r.
+
+    Goldman, Cox & Brenner (1967) lubrication form f_t = −(8/15) ln ε + 0.9588 for
+    ε < GCB_FAXEN_EPS, Faxén's series f_t = 1/(1 − 9/16 a + a³/8 − 45/256 a⁴ − a⁵/16),
+    a = r/h, above (the two are equal at the switch; a few % from the exact values there).
+    """
+    if eps < GCB_FAXEN_EPS:
+        return -(8.0 / 15.0) * np.log(eps) + 0.9588
+    a = 1.0 / (1.0 + eps)
+    a3 = a * a * a
+    return 1.0 / (1.0 - 9.0 / 16.0 * a + a3 / 8.0 - 45.0 / 256.0 * a3 * a - a3 * a * a / 16.0)
+
+
+@njit(cache=True)
+def wall_factors(h1, h2, r, prm):
+    """Normal and tangential drag factors (f_n, f_t) from the nearest wall at centre
+    distance h1 and the opposite wall at h2 (m; inf if none), superposing the increments
+    f − 1 of both walls and fading them out for h/r between H and 2H (H = P_WALL_RANGE)."""
+    fn = 1.0
+    ft = 1.0
+    big = prm[P_WALL_RANGE]
+    emin = prm[P_WALL_EPS]
+    for h in (h1, h2):
+        q = h / r
+        if q < 2.0 * big:
+            w = min(1.0, 2.0 - q / big)
+            eps = max(q - 1.0, emin)
+            fn += w * (brenner_normal(eps) - 1.0)
+            ft += w * (gcb_parallel(eps) - 1.0)
+    return fn, ft
+
+
+@njit(cache=True)
+def saffman_mei_lift(wx, wy, omega, d, rho_f, mu):
+    """Saffman (1965) shear lift with Mei's (1992) finite-Re correction, N.
+
+    F_L = 1.615 μ^½ ρ_f^½ d² |ω|^−½ C_Mei (w × ω ẑ), w = u − v (slip, m/s), ω = ∂uy/∂x −
+    ∂ux/∂y (1/s); C_Mei = (1 − 0.3314 β^½) e^(−Re_p/10) + 0.3314 β^½ for Re_p ≤ 40,
+    0.0524 (β Re_p)^½ above, β = Re_s / (2 Re_p), Re_s = ρ_f |ω| d²/μ, Re_p = ρ_f |w| d/μ.
+    Valid for Re_p ≪ Re_s^½ (unbounded shear); no wall-bounded lift is modelled.
+    """
+    aw = np.abs(omega)
+    if aw == 0.0:
+        return 0.0, 0.0
+    slip = np.sqrt(wx * wx + wy * wy)
+    re_p = rho_f * slip * d / mu
+    re_s = rho_f * aw * d * d / mu
+    if re_p < 1e-12:
+        c = 1.0
+    else:
+        beta = 0.5 * re_s / re_p
+        if re_p <= 40.0:
+            sb = 0.3314 * np.sqrt(beta)
+            c = (1.0 - sb) * np.exp(-0.1 * re_p) + sb
+        else:
+            c = 0.0524 * np.sqrt(beta * re_p)
+    k = 1.615 * np.sqrt(mu * rho_f) * d * d / np.sqrt(aw) * c
+    return k * wy * omega, -k * wx * omega
+
+
+@njit(cache=True)
+def relaxation(ux, uy, uxx, uxy, uyx, uyy, sgx, sgy, vx, vy, d, rho_p, h1, h2, nx, ny,
+               prm):
+    """Relaxation times and target velocity of one particle.
+
+    Parameters
+    ----------
+    ux, uy : fluid velocity at the centre, m/s; uxx..uyy : ∂ux/∂x, ∂ux/∂y, ∂uy/∂x, ∂uy/∂y, 1/s
+    sgx, sgy : (−∇p + μ∇²u)/ρ_f at the centre, m/s² (used in pressure-gradient mode 2)
+    vx, vy : particle velocity, m/s; d : diameter, m; rho_p : density, kg/m³
+    h1, h2 : centre distance to the nearest and the opposite wall, m (inf: none)
+    nx, ny : unit normal of the nearest wall (towards the particle)
+    prm : (N_PARAMS,) float64 parameter array
+
+    Returns
+    -------
+    (tau_n, tau_t, ax, ay) : relaxation times along n and t = (−ny, nx), s (equal without a
+        near wall), and the non-drag acceleration a (m/s²); the target velocity follows from
+        :func:`target_velocity`.
+    """
+    rho_f = prm[P_RHO_F]
+    mu = prm[P_MU]
+    ca = prm[P_CA]
+    r = 0.5 * d
+    vol = np.pi * d * d * d / 6.0
+    m_p = rho_p * vol
+    m_f = rho_f * vol
+    m_eff = m_p + ca * m_f
+    slx = ux - vx
+    sly = uy - vy
+    f_sn = 1.0
+    if prm[P_SN] != 0.0:
+        f_sn = schiller_naumann(rho_f * np.sqrt(slx * slx + sly * sly) * d / mu)
+    beta0 = 3.0 * np.pi * mu * d * f_sn
+    fn = 1.0
+    ft = 1.0
+    if prm[P_WALL] != 0.0:
+        fn, ft = wall_factors(h1, h2, r, prm)
+    tau_n = m_eff / (beta0 * fn)
+    tau_t = m_eff / (beta0 * ft)
+    fx = (m_p - m_f) * prm[P_GX]
+    fy = (m_p - m_f) * prm[P_GY]
+    mode = prm[P_PG]
+    if mode != 0.0 or ca != 0.0:
+        dux = ux * uxx + uy * uxy              # (u·∇)u
+        duy = ux * uyx + uy * uyy
+        if mode == 1.0:
+            fx += (1.0 + ca) * m_f * dux
+            fy += (1.0 + ca) * m_f * duy
+        else:
+            fx += ca * m_f * dux
+            fy += ca * m_f * duy
+            if mode == 2.0:
+                fx += m_f * sgx
+                fy += m_f * sgy
+    if prm[P_LIFT] != 0.0:
+        lx, ly = saffman_mei_lift(slx, sly, uyx - uxy, d, rho_f, mu)
+        fx += lx
+        fy += ly
+    return tau_n, tau_t, fx / m_eff, fy / m_eff
+
+
+@njit(cache=True)
+def target_velocity(ux, uy, ax, ay, tau_n, tau_t, nx, ny):
+    """Target velocity w = u + τ a per direction (n, t = (−ny, nx)), m/s."""
+    if tau_n == tau_t:
+        return ux + tau_n * ax, uy + tau_n * ay
+    wn = ux * nx + uy * ny + tau_n * (ax * nx + ay * ny)
+    wt = -ux * ny + uy * nx + tau_t * (-ax * ny + ay * nx)
+    return wn * nx - wt * ny, wn * ny + wt * nx

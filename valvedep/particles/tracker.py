@@ -1,0 +1,444 @@
+"""The particle tracker: options, the :class:`Tracker` driver and contact events.
+
+The driver owns the loop and reads like the algorithm; the physics lives in the compiled
+kernels of ``locate``, ``interpolate``, ``forces``, ``integrate``, ``walls``, ``advance`` and
+``collisions``::
+
+    tracker = Tracker(field, TrackerOptions(), max_diameter=10e-6)
+    ps = ParticleSet.create(pos, diameter=2e-6, density=1120.0)
+    while True:
+        events = tracker.advance(ps, t_end, dt)       # stops each particle at its 1st contact
+        if len(events) == 0:
+            break                                     # everyone reached t_end (or a fate)
+        outcome, e_n, e_t = my_adjudicator(events, ps)
+        tracker.apply_outcomes(ps, events, outcome, e_n, e_t)
+
+or, equivalently, ``tracker.run(ps, t_end, dt, my_adjudicator)``.
+
+The tracker only *detects and reports* contacts; whether a contact sticks or rebounds is the
+coupling layer's decision (the adhesion criterion), handed back as one outcome code per event
+(``collisions.REBOUND`` or ``collisions.STICK``) with the restitution coefficients to use.
+
+Event record (``EVENT_DTYPE``, one row per contact, sorted by time)
+-------------------------------------------------------------------
+kind   int8     1 wall contact (EV_WALL), 2 particle–particle contact (EV_PAIR)
+i      int64    the moving particle
+j      int64    the partner particle (EV_PAIR), -1 for walls
+time   float64  contact instant, s (the particles' clocks)
+x, y   float64  contact point, m (on the wall / on the partner's surface)
+nx, ny float64  unit contact normal from the wall (or from particle j) towards particle i
+vn     float64  normal impact velocity, m/s, > 0 approaching: −(v_i − v_other)·n
+vt     float64  tangential relative velocity along t = (−ny, nx), m/s
+angle  float64  impact angle from the normal, rad: atan2(|vt|, vn) (0 = head-on)
+seg    int64    wall segment (index into ``Tracker.wall_segments``, the merged walls), -1
+tag    int32    wall tag (index into ``FieldArrays.tag_names``), or j's deposit tag, -1
+s      float64  position along the wall, m: arc length along the segments of that tag
+d_other float64 partner diameter for EV_PAIR (m), inf for walls
+dep    bool     the partner is a DEPOSITED particle (a hit on a deposit)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..constants import STANDARD_GRAVITY
+from ..errors import InputError, SolverError
+from ..fieldarrays import FieldArrays
+from . import state as st
+from .advance import EV_PAIR, EV_WALL, advance_step
+from .collisions import (REBOUND, STICK, apply_outcomes_kernel, build_cells, pair_candidates,
+                         resolve_pairs)
+from .forces import (N_PARAMS, P_AXI, P_CA, P_CFL, P_GAP_CHECK, P_GAP_MIN, P_GX, P_GY, P_LIFT,
+                     P_MAX_SUB, P_MU, P_ORDER, P_PAIRS, P_PG, P_RHO_F, P_SN, P_WALL,
+                     P_WALL_EPS, P_WALL_RANGE)
+from .locate import build_grid, element_geometry
+from .walls import OPEN_GAP, build_wall_cells, vertex_gaps, wall_arc_origin
+
+EVENT_DTYPE = np.dtype([("kind", "i1"), ("i", "i8"), ("j", "i8"), ("time", "f8"),
+                        ("x", "f8"), ("y", "f8"), ("nx", "f8"), ("ny", "f8"), ("vn", "f8"),
+                        ("vt", "f8"), ("angle", "f8"), ("seg", "i8"), ("tag", "i4"),
+                        ("s", "f8"), ("d_other", "f8"), ("dep", "?")])
+
+__all__ = ["TrackerOptions", "Tracker", "EVENT_DTYPE", "REBOUND", "STICK", "EV_WALL",
+           "EV_PAIR", "merge_walls"]
+
+
+@dataclass(frozen=True)
+class TrackerOptions:
+    """Every switch and numerical parameter of the tracker, with its one default.
+
+    Attributes
+    ----------
+    gravity : (gx, gy) m/s², or None — None means (0, −g) in planar fields and (0, 0) in
+        axisymmetric ones (an r–z field can only carry an axial gravity; give (gz, 0)).
+    schiller_naumann : finite-Re drag factor 1 + 0.15 Re_p^0.687 (else Stokes drag)
+    added_mass : added mass with C_A = 1/2 (Maxey & Riley 1983)
+    pressure_gradient : "material" (m_f Du/Dt from the P2 gradient), "stress"
+        (V(−∇p + μ∇²u) from the P1 pressure and P2 Laplacian), or "off"
+    saffman_lift : Saffman (1965) lift with Mei's (1992) correction
+    wall_drag : Brenner / Goldman–Cox–Brenner near-wall drag factors
+    wall_range : H — wall factors in full for centre distance h ≤ H r, fading to none at 2H r
+    wall_min_gap : smallest gap δ/r in the wall factors (asperity cut-off of the lubrication
+        singularity, which would otherwise keep any particle from touching a wall)
+    cfl : a sub-step moves a particle at most ``cfl`` times the element's smallest altitude
+    order : 1 exponential Euler, 2 exponential predictor–corrector (second order)
+    size_exclusion : BLOCK particles larger than the local gap they head into
+    pair_contacts : detect particle–particle contacts
+    max_substeps : sub-steps per particle per step before it is put in ERROR
+    """
+
+    gravity: tuple[float, float] | None = None
+    schiller_naumann: bool = True
+    added_mass: bool = True
+    pressure_gradient: str = "material"
+    saffman_lift: bool = False
+    wall_drag: bool = True
+    wall_range: float = 10.0
+    wall_min_gap: float = 0.01
+    cfl: float = 0.9
+    order: int = 2
+    size_exclusion: bool = True
+    pair_contacts: bool = True
+    max_substeps: int = 100_000
+
+    def params(self, field: FieldArrays) -> np.ndarray:
+        """The (N_PARAMS,) float64 array the kernels read (slots in ``forces``)."""
+        modes = {"off": 0.0, "material": 1.0, "stress": 2.0}
+        if self.pressure_gradient not in modes:
+            raise InputError(f"TrackerOptions.pressure_gradient = {self.pressure_gradient!r}; "
+                             f"allowed: {sorted(modes)}")
+        if self.order not in (1, 2):
+            raise InputError(f"TrackerOptions.order = {self.order}; allowed: 1, 2")
+        if not (0.0 < self.cfl <= 1.0):
+            raise InputError(f"TrackerOptions.cfl = {self.cfl}; allowed: 0 < cfl <= 1")
+        if not (self.wall_range >= 1.0 and 0.0 < self.wall_min_gap < 1.0):
+            raise InputError(f"TrackerOptions wall_range = {self.wall_range} (>= 1) and "
+                             f"wall_min_gap = {self.wall_min_gap} (in (0, 1)) out of range")
+        g = self.gravity
+        if g is None:
+            g = (0.0, 0.0) if field.axisymmetric else (0.0, -STANDARD_GRAVITY)
+        if field.axisymmetric and g[1] != 0.0:
+            raise InputError(f"TrackerOptions.gravity = {g}: an axisymmetric field only "
+                             "admits an axial gravity (gz, 0)")
+        p = np.zeros(N_PARAMS)
+        p[P_GX], p[P_GY] = g
+        p[P_RHO_F] = field.density
+        p[P_MU] = field.viscosity
+        p[P_CA] = 0.5 if self.added_mass else 0.0
+        p[P_SN] = float(self.schiller_naumann)
+        p[P_PG] = modes[self.pressure_gradient]
+        p[P_LIFT] = float(self.saffman_lift)
+        p[P_WALL] = float(self.wall_drag)
+        p[P_WALL_RANGE] = self.wall_range
+        p[P_WALL_EPS] = self.wall_min_gap
+        p[P_CFL] = self.cfl
+        p[P_ORDER] = self.order
+        p[P_AXI] = float(field.axisymmetric)
+        p[P_MAX_SUB] = self.max_substeps
+        p[P_GAP_CHECK] = float(self.size_exclusion)
+        p[P_PAIRS] = float(self.pair_contacts)
+        return p
+
+
+def merge_walls(segs: np.ndarray, tags: np.ndarray, wvel: np.ndarray, rtol: float = 1e-9):
+    """Chain the wall segments of each tag end to start and merge collinear runs.
+
+    A mesh boundary gives one segment per boundary edge; a straight wall of 500 edges becomes
+    one segment, which keeps the per-cell candidate lists short.
+
+    Returns (segments (m, 2, 2), tags (m,), wall_velocity (m, 2)).
+    """
+    if len(segs) == 0:
+        return segs.copy(), tags.copy(), wvel.copy()
+    scale = float(np.abs(segs).max()) or 1.0
+    q = 1e-9 * scale
+
+    def key(p):
+        return (round(p[0] / q), round(p[1] / q))
+
+    out_s, out_t, out_v = [], [], []
+    for tag in np.unique(tags):
+        idx = [int(k) for k in np.nonzero(tags == tag)[0]]
+        by_start = {}
+        ends = set()
+        for k in idx:
+            by_start.setdefault(key(segs[k, 0]), []).append(k)
+            ends.add(key(segs[k, 1]))
+        heads = [k for k in idx if key(segs[k, 0]) not in ends] + idx
+        used = set()
+        for h in heads:
+            if h in used:
+                continue
+            chain = []
+            k = h
+            while k is not None and k not in used:
+                used.add(k)
+                chain.append(k)
+                nxt = [m for m in by_start.get(key(segs[k, 1]), []) if m not in used]
+                k = nxt[0] if nxt else None
+            a = segs[chain[0], 0].copy()
+            b = segs[chain[0], 1].copy()
+            v = wvel[chain[0]]
+            for k in chain[1:]:
+                c = segs[k, 1]
+                d1 = b - a
+                d2 = c - segs[k, 0]
+                cross = d1[0] * d2[1] - d1[1] * d2[0]
+                same = (abs(cross) <= rtol * np.linalg.norm(d1) * np.linalg.norm(d2)
+                        and d1 @ d2 > 0 and np.allclose(wvel[k], v)
+                        and np.allclose(segs[k, 0], b, rtol=0, atol=q))
+                if same:
+                    b = c.copy()
+                else:
+                    out_s.append([a, b]); out_t.append(tag); out_v.append(v)
+                    a = segs[k, 0].copy()
+                    b = c.copy()
+                    v = wvel[k]
+            out_s.append([a, b]); out_t.append(tag); out_v.append(v)
+    return (np.ascontiguousarray(np.array(out_s, dtype=np.float64)),
+            np.array(out_t, dtype=np.int64), np.ascontiguousarray(np.array(out_v, np.float64)))
+
+
+class Tracker:
+    """Tracks a :class:`~valvedep.particles.state.ParticleSet` through one FieldArrays.
+
+    Parameters
+    ----------
+    field : FieldArrays
+    options : TrackerOptions, optional
+    max_diameter : float, m
+        Largest particle diameter this tracker will see (sets the wall search reach:
+        max(1, 2·wall_range)·max_diameter/2). Larger particles raise InputError.
+    cells_per_element : float
+        Background-grid cells per element.
+    """
+
+    def __init__(self, field: FieldArrays, options: TrackerOptions | None = None,
+                 max_diameter: float = 60e-6, cells_per_element: float = 0.5):
+        if not (max_diameter > 0 and np.isfinite(max_diameter)):
+            raise InputError(f"Tracker max_diameter = {max_diameter}; must be positive")
+        self.field = field
+        self.options = options or TrackerOptions()
+        self.prm = self.options.params(field)
+        self.max_diameter = float(max_diameter)
+        self.origin, self.inv, self.size = element_geometry(field.vertices, field.elements)
+        self.grid, self.gstart, self.gitems = build_grid(field.vertices, field.elements,
+                                                         cells_per_element)
+        self.wall_segments, self.wall_tags, self.wall_velocity = merge_walls(
+            field.wall_segments, field.wall_tags, field.wall_velocity)
+        reach = 0.5 * max_diameter * (2.0 * self.options.wall_range
+                                      if self.options.wall_drag else 1.0) * (1 + 1e-9)
+        self.wall_reach = reach
+        self.wstart, self.witems = build_wall_cells(self.grid, self.wall_segments, reach)
+        self.gaps = np.empty(len(field.vertices))
+        vertex_gaps(field.vertices, self.wall_segments, self.gaps)
+        self.prm[P_GAP_MIN] = float(self.gaps.min()) if len(self.gaps) else OPEN_GAP
+        self.arc0 = wall_arc_origin(self.wall_segments, self.wall_tags)
+        self._n = -1
+
+    # ------------------------------------------------------------------ workspace
+    def _workspace(self, n: int) -> None:
+        if n == self._n:
+            return
+        self._n = n
+        self.snap_pos = np.zeros((n, 2))
+        self.snap_vel = np.zeros((n, 2))
+        self.snap_time = np.zeros(n)
+        self.ev_kind = np.zeros(n, np.int8)
+        self.ev_other = np.full(n, -1, np.int64)
+        self.mid = np.zeros((n, 2))
+        self.mask = np.zeros(n, np.bool_)
+        self.pcell = np.zeros(n, np.int64)
+        self.cell_items = np.zeros(n, np.int64)
+        self.cell_cap = 2 * n + 64
+        self.cell_start = np.zeros(self.cell_cap + 1, np.int64)
+        self.best_t = np.zeros(n)
+        self.best_j = np.zeros(n, np.int64)
+
+    def workspace_bytes_per_particle(self, n: int = 1_000_000) -> float:
+        """Bytes of tracker workspace per particle for a set of n particles."""
+        return (16 + 16 + 8 + 1 + 8 + 16 + 1 + 8 + 8 + 8 + 8) + 8 * (2 * n + 65) / n
+
+    # ------------------------------------------------------------------ the loop
+    def advance(self, ps: st.ParticleSet, t_end: float, dt: float | None = None) -> np.ndarray:
+        """Advance every ACTIVE particle to ``t_end`` in steps of at most ``dt`` (s), stopping
+        each particle at its first contact; returns at the end of the first step with any
+        contact, with the events (``EVENT_DTYPE``) of that step (empty: all reached t_end).
+
+        Particles with an event keep the clock of their contact; particles without one are
+        at the end of the step. Call again after :meth:`apply_outcomes` to continue.
+        """
+        if len(ps) and ps.diameter.max() > self.max_diameter:
+            raise InputError(f"particle diameter {ps.diameter.max():.3e} m exceeds the "
+                             f"Tracker's max_diameter {self.max_diameter:.3e} m")
+        n = len(ps)
+        self._workspace(n)
+        active = ps.status == st.ACTIVE
+        if not active.any():
+            return np.zeros(0, EVENT_DTYPE)
+        t_ref = float(ps.time[active].min())
+        if dt is None:
+            dt = t_end - t_ref
+        if not dt > 0:
+            return np.zeros(0, EVENT_DTYPE)
+        while True:
+            t1 = min(t_end, t_ref + dt)
+            self._step(ps, t1)
+            if self.prm[P_PAIRS] != 0.0:
+                self._pairs(ps)
+            events = self._events(ps)
+            if len(events) or t1 >= t_end:
+                return events
+            t_ref = t1
+
+    def _step(self, ps: st.ParticleSet, t1: float) -> None:
+        f = self.field
+        advance_step(t1, ps.pos, ps.vel, ps.diameter, ps.density, ps.status, ps.reason,
+                     ps.elem, ps.time, ps.fate_time, ps.fate_pos, ps.fate_tag, self.ev_kind,
+                     self.ev_other, self.snap_pos, self.snap_vel, self.snap_time, self.origin,
+                     self.inv, self.size, f.neighbors, f.elements, f.elem_p2, f.velocity,
+                     f.pressure, self.grid, self.gstart, self.gitems, self.wstart,
+                     self.witems, self.wall_segments, self.wall_tags, self.gaps, self.prm)
+
+    def _pairs(self, ps: st.ParticleSet) -> int:
+        """Broad phase (cell list) + narrow phase + resolution; returns accepted pairs."""
+        mask = self.mask
+        np.equal(ps.status, st.ACTIVE, out=mask)
+        mask |= ps.status == st.DEPOSITED
+        if mask.sum() < 2:
+            return 0
+        mid = self.mid
+        np.add(self.snap_pos, ps.pos, out=mid)
+        mid *= 0.5
+        dep = ps.status == st.DEPOSITED
+        mid[dep] = ps.pos[dep]
+        chord = np.hypot(*(ps.pos - self.snap_pos)[mask].T).max()
+        cell = float(ps.diameter[mask].max() + chord) * (1 + 1e-9)
+        lo = mid[mask].min(axis=0)
+        span = mid[mask].max(axis=0) - lo
+        nx, ny = (int(v) for v in np.floor(span / cell) + 1)
+        while nx * ny > self.cell_cap:
+            cell *= 1.5
+            nx, ny = (int(v) for v in np.floor(span / cell) + 1)
+        build_cells(mid[:, 0], mid[:, 1], mask, lo[0], lo[1], cell, nx, ny, self.cell_start,
+                    self.cell_items, self.pcell)
+        pair_candidates(ps.pos, ps.time, ps.diameter, ps.status, self.snap_pos,
+                        self.snap_time, mid, lo[0], lo[1], cell, nx, ny, self.cell_start,
+                        self.cell_items, self.pcell, self.best_t, self.best_j)
+        return resolve_pairs(ps.pos, ps.vel, ps.time, ps.status, self.snap_pos, self.snap_vel,
+                             self.snap_time, self.best_t, self.best_j, self.ev_kind,
+                             self.ev_other)
+
+    def _events(self, ps: st.ParticleSet) -> np.ndarray:
+        kind = self.ev_kind
+        iw = np.flatnonzero(kind == EV_WALL)
+        ip = np.flatnonzero(kind == EV_PAIR)
+        if len(ip):
+            jp = self.ev_other[ip]
+            keep = (ps.status[jp] == st.DEPOSITED) | (jp > ip)
+            ip, jp = ip[keep], jp[keep]
+        else:
+            jp = ip
+        ev = np.zeros(len(iw) + len(ip), EVENT_DTYPE)
+        if len(iw):
+            w = ev[:len(iw)]
+            s = self.ev_other[iw]
+            a = self.wall_segments[s, 0]
+            b = self.wall_segments[s, 1]
+            e = b - a
+            ll = np.einsum("ij,ij->i", e, e)
+            t = np.clip(np.einsum("ij,ij->i", ps.pos[iw] - a, e) / ll, 0.0, 1.0)
+            c = a + t[:, None] * e
+            dvec = ps.pos[iw] - c
+            dist = np.hypot(dvec[:, 0], dvec[:, 1])
+            inward = np.column_stack([-e[:, 1], e[:, 0]]) / np.sqrt(ll)[:, None]
+            safe = np.where(dist > 0, dist, 1.0)[:, None]
+            n = np.where((dist > 0)[:, None], dvec / safe, inward)
+            g = ps.vel[iw] - self.wall_velocity[s]
+            w["kind"] = EV_WALL
+            w["i"] = iw
+            w["j"] = -1
+            w["time"] = ps.time[iw]
+            w["x"], w["y"] = c[:, 0], c[:, 1]
+            w["nx"], w["ny"] = n[:, 0], n[:, 1]
+            w["vn"] = -(g[:, 0] * n[:, 0] + g[:, 1] * n[:, 1])
+            w["vt"] = -g[:, 0] * n[:, 1] + g[:, 1] * n[:, 0]
+            w["seg"] = s
+            w["tag"] = self.wall_tags[s]
+            w["s"] = self.arc0[s] + t * np.sqrt(ll)
+            w["d_other"] = np.inf
+        if len(ip):
+            p = ev[len(iw):]
+            dvec = ps.pos[ip] - ps.pos[jp]
+            dist = np.hypot(dvec[:, 0], dvec[:, 1])
+            n = dvec / np.where(dist > 0, dist, 1.0)[:, None]
+            n[dist == 0] = (1.0, 0.0)
+            dep = ps.status[jp] == st.DEPOSITED
+            vj = np.where(dep[:, None], 0.0, ps.vel[jp])
+            g = ps.vel[ip] - vj
+            c = ps.pos[jp] + 0.5 * ps.diameter[jp][:, None] * n
+            p["kind"] = EV_PAIR
+            p["i"], p["j"] = ip, jp
+            p["time"] = ps.time[ip]
+            p["x"], p["y"] = c[:, 0], c[:, 1]
+            p["nx"], p["ny"] = n[:, 0], n[:, 1]
+            p["vn"] = -(g[:, 0] * n[:, 0] + g[:, 1] * n[:, 1])
+            p["vt"] = -g[:, 0] * n[:, 1] + g[:, 1] * n[:, 0]
+            p["seg"] = -1
+            p["tag"] = np.where(dep, ps.fate_tag[jp], -1)
+            p["s"] = np.nan
+            p["d_other"] = ps.diameter[jp]
+            p["dep"] = dep
+        ev["angle"] = np.arctan2(np.abs(ev["vt"]), ev["vn"] + 0.0)  # +0.0: no -0 → π
+        return ev[np.argsort(ev["time"], kind="stable")]
+
+    # ------------------------------------------------------------------ outcomes
+    def apply_outcomes(self, ps: st.ParticleSet, events: np.ndarray, outcome, e_n=0.0,
+                       e_t=1.0) -> None:
+        """Apply the adjudicated outcome of each event (``REBOUND`` or ``STICK``).
+
+        Parameters
+        ----------
+        outcome : int or (m,) int array — one code per event
+        e_n, e_t : float or (m,) — normal and tangential restitution for rebounds (0..1)
+        """
+        m = len(events)
+        out = np.ascontiguousarray(np.broadcast_to(np.asarray(outcome, np.int64), (m,)))
+        en = np.ascontiguousarray(np.broadcast_to(np.asarray(e_n, np.float64), (m,)))
+        et = np.ascontiguousarray(np.broadcast_to(np.asarray(e_t, np.float64), (m,)))
+        if m and not (np.all((en >= 0) & (en <= 1)) and np.all((et >= -1) & (et <= 1))):
+            raise InputError("restitution coefficients must satisfy 0 <= e_n <= 1, "
+                             "-1 <= e_t <= 1")
+        if m and not np.all((out == REBOUND) | (out == STICK)):
+            raise InputError(f"outcome codes must be REBOUND ({REBOUND}) or STICK ({STICK})")
+        c = lambda name: np.ascontiguousarray(events[name])  # noqa: E731
+        apply_outcomes_kernel(c("kind"), c("i"), c("j"), c("seg"), c("x"), c("y"), c("nx"),
+                              c("ny"), out, en, et, ps.pos, ps.vel, ps.diameter, ps.density,
+                              ps.status, ps.time, ps.fate_time, ps.fate_pos, ps.fate_tag,
+                              ps.partner, self.wall_velocity, self.wall_tags)
+
+    def run(self, ps: st.ParticleSet, t_end: float, dt: float, adjudicate,
+            max_rounds: int = 1_000_000) -> int:
+        """Advance to ``t_end``, handing every batch of contacts to ``adjudicate(events, ps)
+        -> (outcome, e_n, e_t)`` and applying its answer. Returns the number of events."""
+        total = 0
+        stalled = 0
+        last = -np.inf
+        for _ in range(max_rounds):
+            events = self.advance(ps, t_end, dt)
+            if len(events) == 0:
+                return total
+            total += len(events)
+            outcome, e_n, e_t = adjudicate(events, ps)
+            self.apply_outcomes(ps, events, outcome, e_n, e_t)
+            act = ps.status == st.ACTIVE
+            now = float(ps.time[act].min()) if act.any() else t_end
+            stalled = stalled + 1 if now <= last else 0
+            last = max(last, now)
+            if stalled > 10_000:
+                raise SolverError(f"tracker stalled at t = {now:.6e} s: 10000 rounds of "
+                                  "contacts without progress (an adjudicator that rebounds "
+                                  "a particle pressed onto a wall with e_n = 0?)")
+        raise SolverError(f"Tracker.run: more than {max_rounds} rounds of contacts")
