@@ -107,3 +107,25 @@ def test_quantities_with_units(text, kind, value):
 def test_bad_quantities_raise_unit_errors(text, kind):
     with pytest.raises(UnitError):
         parse_quantity(text, kind)
+
+
+def test_calibrate_out_paths_that_cannot_be_written(capsys, tmp_path):
+    from valvedep.particles.calibration_fit import bundled_drop_tests
+    data = str(bundled_drop_tests())
+    code, _, err = run(capsys, "calibrate", data, "--out", str(tmp_path))       # a directory
+    assert code == 2 and "directory" in err and len(err.strip().splitlines()) == 1
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    code, _, err = run(capsys, "calibrate", data, "--out", str(blocker / "cal.json"))  # under a file
+    assert code == 2 and "cannot write" in err and len(err.strip().splitlines()) == 1
+    assert blocker.read_text() == "x"
+
+
+def test_calibrate_into_an_unwritable_folder_is_one_line(capsys, tmp_path):
+    """/proc refuses new files even to root (CI runs as root, so chmod cannot stand in)."""
+    from pathlib import Path
+    from valvedep.particles.calibration_fit import bundled_drop_tests
+    target = Path("/proc/valvedep-calibration.json")
+    code, _, err = run(capsys, "calibrate", str(bundled_drop_tests()), "--out", str(target))
+    assert code == 2 and "cannot write" in err and len(err.strip().splitlines()) == 1
+    assert not target.exists()
