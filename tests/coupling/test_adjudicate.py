@@ -1,0 +1,77 @@
+"""The contact model answers tracker events exactly as the criterion answers named bodies."""
+
+import math
+
+import numpy as np
+import pytest
+
+from valvedep.coupling.adjudicate import ContactModel
+from valvedep.particles.criterion import assess_impact, make_body
+from valvedep.particles.state import ParticleSet
+from valvedep.particles.tracker import EVENT_DTYPE
+
+
+def events_for(rows):
+    ev = np.zeros(len(rows), EVENT_DTYPE)
+    for k, r in enumerate(rows):
+        for name, value in r.items():
+            ev[name][k] = value
+    ev["d_other"] = np.where(ev["kind"] == 2, ev["d_other"], np.inf)
+    return ev
+
+
+def test_wall_contacts_match_the_criterion_in_dry_mode():
+    ps = ParticleSet.create([[0, 0], [0, 0], [0, 0]], diameter=[1e-3, 1e-3, 20e-6], density=1120.0)
+    model = ContactModel(("colloid",), ("steel440c", "iron"), viscosity=1e-3, wet=False)
+    speeds = [0.5, 1.5, 3.0]
+    ev = events_for([dict(kind=1, i=k, j=-1, tag=1, vn=v, vt=0.2 * v) for k, v in enumerate(speeds)])
+    outcome, e_n, e_t = model(ev, ps)
+    for k, v in enumerate(speeds):
+        ref = assess_impact(make_body("colloid", ps.diameter[k]), make_body("iron", None), velocity=v)
+        assert outcome[k] == (1 if ref["outcome"] == "adhere" else 0)
+        assert e_n[k] == pytest.approx(ref["restitution"], rel=1e-12)
+    assert list(outcome) == [1, 0, 1]           # the 20 µm particle sticks even at 3 m/s
+    assert 5 / 7 - 1e-12 <= e_t[1] <= 1.0
+
+
+def test_particle_pair_and_deposit_hits():
+    ps = ParticleSet.create([[0, 0], [0, 0]], diameter=[1.5e-3, 1e-3], density=1120.0)
+    model = ContactModel(("colloid",), ("steel440c",), viscosity=1e-3, wet=False)
+    v = 1.2
+    ev = events_for([dict(kind=2, i=0, j=1, d_other=1e-3, vn=v, dep=False),
+                     dict(kind=2, i=0, j=1, d_other=1e-3, vn=v, dep=True)])
+    outcome, e_n, _ = model(ev, ps)
+    free = assess_impact(make_body("colloid", 1.5e-3), make_body("colloid", 1e-3), velocity=v)
+    assert outcome[0] == (1 if free["outcome"] == "adhere" else 0)
+    assert e_n[0] == pytest.approx(free["restitution"], rel=1e-12)
+    # a deposit is held by the wall: infinite mass, so a lower critical velocity
+    from valvedep.particles import contact
+    from valvedep.particles.calibration import load_calibration
+    from valvedep.particles.criterion import pair_properties
+    p = pair_properties(make_body("colloid", 1.5e-3), make_body("colloid", 1e-3))
+    held = contact.impact(p.R1, p.R2, p.m1, np.inf, p.E_eff, p.Gamma,
+                          load_calibration().psi(p.key), p.e, p.p_y, v)
+    assert outcome[1] == int(held.outcome)
+
+
+def test_wet_correction_turns_low_stokes_rebounds_into_sticks():
+    """A 1 mm gum sphere at 1.5 m/s rebounds dry; in a fluid 1000x more viscous than fuel its
+    St = ρ d v/(9 μ) = 0.19 < 10, so lubrication absorbs the approach and it adheres."""
+    ps = ParticleSet.create([[0, 0]], diameter=1e-3, density=1120.0)
+    ev = events_for([dict(kind=1, i=0, j=-1, tag=0, vn=1.5, vt=0.0)])
+    dry = ContactModel(("colloid",), ("steel440c",), viscosity=1.0, wet=False)
+    wet = ContactModel(("colloid",), ("steel440c",), viscosity=1.0, wet=True)
+    assert dry(ev, ps)[0][0] == 0
+    assert wet(ev, ps)[0][0] == 1 and wet.stats["wet_changed_to_stick"] == 1
+    # in fuel (μ = 1 mPa s) St = 187 and the rebound survives with e · exp(−35/St)
+    fuel = ContactModel(("colloid",), ("steel440c",), viscosity=1e-3, wet=True)
+    o, e_n, _ = fuel(ev, ps)
+    St = 1120 * 1e-3 * 1.5 / (9 * 1e-3)
+    assert o[0] == 0 and e_n[0] == pytest.approx(dry(ev, ps)[1][0] * math.exp(-35 / St), rel=1e-12)
+
+
+def test_metal_debris_on_steel_rebounds_without_adhesion():
+    ps = ParticleSet.create([[0, 0]], diameter=20e-6, density=7870.0, material=1)
+    model = ContactModel(("colloid", "iron"), ("steel440c",), viscosity=1e-3, wet=False)
+    o, e_n, _ = model(events_for([dict(kind=1, i=0, j=-1, tag=0, vn=0.1)]), ps)
+    assert o[0] == 0 and e_n[0] == pytest.approx(0.9)
