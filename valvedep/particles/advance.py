@@ -15,6 +15,23 @@ instant of first contact is found by bisection on the exact in-step trajectory x
 its velocity there, its clock at that time, and a wall event recorded. If no wall is within r
 of the first point outside the mesh, the particle crossed an open boundary and is ESCAPED.
 
+Sliding (persistent) contact: a wall contact whose normal approach speed (relative to the
+wall) is at most P_V_SLIDE is not reported as an impact. The particle stays at touching
+distance, loses its inward normal velocity, and while the target velocity w presses it onto
+the wall the inward normal component of w (and of its ETD2 slope) is removed, so it slides
+along the wall. Without this, a particle pressed onto a wall by the flow and rebounding with
+e_n < 1 produces an endless sequence of ever slower contacts (a Zeno sequence). A particle
+that cannot make progress while sliding — more than MAX_SLIDE_CONTACTS grazing contacts
+without a free sub-step between them, i.e. pressed by the flow into two walls at once — is
+wedged and becomes BLOCKED.
+
+Size exclusion (BLOCKED), three ways: the particle cannot be seated without overlapping a wall
+(it is wider than the gap it is in); the local gap (see ``walls``) at its centre or one radius
+ahead along its velocity is smaller than its diameter (heading into a narrower gap); or it is
+wedged (above). The second catches the entrance of a straight clearance before contact; the
+third a steep or curved entrance, where the chord normal to the nearest wall (the ramp) runs
+back into the chamber and over-states the gap.
+
 Per-particle event slots written here (preallocated by the tracker)
 --------------------------------------------------------------------
 ev_kind : (n,) int8 — 0 none, 1 wall contact (EV_WALL), 2 particle contact (EV_PAIR)
@@ -28,11 +45,11 @@ from numba import njit, prange
 
 from . import state as st
 from .forces import (P_AXI, P_CFL, P_GAP_CHECK, P_GAP_MIN, P_MAX_SUB, P_MU, P_ORDER, P_PG,
-                     P_RHO_F, relaxation, target_velocity)
+                     P_RHO_F, P_V_SLIDE, relaxation, target_velocity)
 from .integrate import relax_2d
 from .interpolate import p1_gradient, p1_value, p2_laplacian, p2_velocity
-from .locate import grid_cell, locate
-from .walls import nearest_walls
+from .locate import barycentric, grid_cell, locate
+from .walls import nearest_walls, segment_closest
 
 EV_NONE = 0
 EV_WALL = 1
@@ -42,6 +59,11 @@ EV_PAIR = 2
 CONTACT_TOL = 1e-9
 #: Halvings of the sub-step in the contact-time bisection.
 BISECTIONS = 60
+#: A particle within r (1 + SLIDE_GAP) of a wall counts as touching it (sliding contact).
+SLIDE_GAP = 1e-6
+#: Consecutive grazing contacts (without a free sub-step between them) after which a sliding
+#: particle is taken to be wedged between two walls by the flow, and BLOCKED.
+MAX_SLIDE_CONTACTS = 50
 
 
 @njit(cache=True)
@@ -87,7 +109,7 @@ def local_gap(x, y, e, vx, vy, r, origin, inv, neighbors, elements, grid, gstart
 def advance_one(i, t_end, pos, vel, diam, rho, status, reason, elem, clock, fate_time,
                 fate_pos, fate_tag, ev_kind, ev_other, origin, inv, size, neighbors,
                 elements, elem_p2, velocity, pressure, grid, gstart, gitems, wstart, witems,
-                segs, seg_tags, gaps, prm):
+                segs, seg_tags, wvel, gaps, prm):
     """Advance particle i from ``clock[i]`` to ``t_end`` (or to its first contact/fate)."""
     ev_kind[i] = EV_NONE
     ev_other[i] = -1
@@ -150,6 +172,8 @@ def advance_one(i, t_end, pos, vel, diam, rho, status, reason, elem, clock, fate
             pos[i, 1] = y
             elem[i] = e
             return
+    v_slide = prm[P_V_SLIDE]
+    jammed = 0
     order2 = prm[P_ORDER] >= 2.0
     cfl = prm[P_CFL]
     max_sub = int(prm[P_MAX_SUB])
@@ -175,6 +199,19 @@ def advance_one(i, t_end, pos, vel, diam, rho, status, reason, elem, clock, fate
         tau_n, tau_t, ax, ay = relaxation(ux, uy, uxx, uxy, uyx, uyy, sgx, sgy, vx, vy, d,
                                           rp, d1, d2, nx, ny, prm)
         w0x, w0y = target_velocity(ux, uy, ax, ay, tau_n, tau_t, nx, ny)
+        sliding = False
+        if s1 >= 0 and d1 < r * (1.0 + SLIDE_GAP):
+            uwx = wvel[s1, 0]
+            uwy = wvel[s1, 1]
+            wn = (w0x - uwx) * nx + (w0y - uwy) * ny
+            vn = (vx - uwx) * nx + (vy - uwy) * ny
+            if wn < 0.0 and vn >= -v_slide:           # pressed onto the wall: slide
+                sliding = True
+                w0x -= wn * nx
+                w0y -= wn * ny
+                if vn < 0.0:
+                    vx -= vn * nx
+                    vy -= vn * ny
         speed = max(np.sqrt(vx * vx + vy * vy), np.sqrt(ux * ux + uy * uy),
                     np.sqrt(w0x * w0x + w0y * w0y))
         h = t_end - t
@@ -200,6 +237,11 @@ def advance_one(i, t_end, pos, vel, diam, rho, status, reason, elem, clock, fate
                 tq_n, tq_t, bx, by = relaxation(qx, qy, qxx, qxy, qyx, qyy, rgx, rgy, vx1,
                                                 vy1, d, rp, d1, d2, nx, ny, prm)
                 w1x, w1y = target_velocity(qx, qy, bx, by, tau_n, tau_t, nx, ny)
+                if sliding:
+                    wn = (w1x - wvel[s1, 0]) * nx + (w1y - wvel[s1, 1]) * ny
+                    if wn < 0.0:
+                        w1x -= wn * nx
+                        w1y -= wn * ny
                 kx = (w1x - w0x) / h
                 ky = (w1y - w0y) / h
                 x1, y1, vx1, vy1 = relax_2d(x, y, vx, vy, w0x, w0y, kx, ky, tau_n, tau_t,
@@ -247,14 +289,47 @@ def advance_one(i, t_end, pos, vel, diam, rho, status, reason, elem, clock, fate
             e = el
             t = t + lo
             if sh >= 0 and dh < r * (1.0 + 1e-6):
-                ev_kind[i] = EV_WALL
-                ev_other[i] = sh
+                dc, tc_, ccx, ccy = segment_closest(x, y, segs[sh, 0, 0], segs[sh, 0, 1],
+                                                    segs[sh, 1, 0], segs[sh, 1, 1])
+                cnx = (x - ccx) / dc
+                cny = (y - ccy) / dc
+                vn = (vx - wvel[sh, 0]) * cnx + (vy - wvel[sh, 1]) * cny
+                if -vn > v_slide:
+                    ev_kind[i] = EV_WALL
+                    ev_other[i] = sh
+                    break
+                # a grazing contact: slide on (see the module docstring)
+                if vn < 0.0:
+                    vx -= vn * cnx
+                    vy -= vn * cny
+                jammed += 1
+                l1, l2 = barycentric(x, y, e, origin, inv)
+                s1, d1, tp, nx, ny, s2, d2 = nearest_walls(x, y, grid_cell(x, y, grid),
+                                                           wstart, witems, segs)
+                if gap_check:
+                    if local_gap(x, y, e, vx, vy, r, origin, inv, neighbors, elements, grid,
+                                 gstart, gitems, gaps) < d:
+                        status[i] = st.BLOCKED
+                        fate_time[i] = t
+                        fate_pos[i, 0] = x
+                        fate_pos[i, 1] = y
+                        fate_tag[i] = seg_tags[sh]
+                        break
+                if jammed > MAX_SLIDE_CONTACTS:     # wedged: pressed into two walls
+                    status[i] = st.BLOCKED
+                    fate_time[i] = t
+                    fate_pos[i, 0] = x
+                    fate_pos[i, 1] = y
+                    fate_tag[i] = seg_tags[sh]
+                    break
+                continue
             else:
                 status[i] = st.ESCAPED
                 fate_time[i] = t
                 fate_pos[i, 0] = xh
                 fate_pos[i, 1] = yh
             break
+        jammed = 0
         x = x1
         y = y1
         vx = vx1
@@ -289,7 +364,7 @@ def advance_one(i, t_end, pos, vel, diam, rho, status, reason, elem, clock, fate
 def advance_step(t_end, pos, vel, diam, rho, status, reason, elem, clock, fate_time,
                  fate_pos, fate_tag, ev_kind, ev_other, snap_pos, snap_vel, snap_time,
                  origin, inv, size, neighbors, elements, elem_p2, velocity, pressure, grid,
-                 gstart, gitems, wstart, witems, segs, seg_tags, gaps, prm):
+                 gstart, gitems, wstart, witems, segs, seg_tags, wvel, gaps, prm):
     """Advance every ACTIVE particle whose clock is before ``t_end`` (parallel over particles).
 
     The state at the start of the step is copied into ``snap_pos`` (n, 2), ``snap_vel``
@@ -308,4 +383,4 @@ def advance_step(t_end, pos, vel, diam, rho, status, reason, elem, clock, fate_t
             advance_one(i, t_end, pos, vel, diam, rho, status, reason, elem, clock,
                         fate_time, fate_pos, fate_tag, ev_kind, ev_other, origin, inv, size,
                         neighbors, elements, elem_p2, velocity, pressure, grid, gstart,
-                        gitems, wstart, witems, segs, seg_tags, gaps, prm)
+                        gitems, wstart, witems, segs, seg_tags, wvel, gaps, prm)

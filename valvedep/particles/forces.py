@@ -59,7 +59,8 @@ P_MAX_SUB = 14      # sub-step limit per particle per step
 P_GAP_CHECK = 15    # 1: size exclusion on
 P_GAP_MIN = 16      # smallest vertex gap of the mesh, m (set by the tracker)
 P_PAIRS = 17        # 1: particle–particle contacts on
-N_PARAMS = 18
+P_V_SLIDE = 18      # wall contacts approaching slower than this (m/s) slide instead of impact
+N_PARAMS = 19
 
 #: Below this gap δ/r Brenner's series is replaced by the Cox–Brenner lubrication form.
 BRENNER_LUB_EPS = 0.05

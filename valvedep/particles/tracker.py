@@ -52,7 +52,7 @@ from .collisions import (REBOUND, STICK, apply_outcomes_kernel, build_cells, pai
                          resolve_pairs)
 from .forces import (N_PARAMS, P_AXI, P_CA, P_CFL, P_GAP_CHECK, P_GAP_MIN, P_GX, P_GY, P_LIFT,
                      P_MAX_SUB, P_MU, P_ORDER, P_PAIRS, P_PG, P_RHO_F, P_SN, P_WALL,
-                     P_WALL_EPS, P_WALL_RANGE)
+                     P_V_SLIDE, P_WALL_EPS, P_WALL_RANGE)
 from .locate import build_grid, element_geometry
 from .walls import OPEN_GAP, build_wall_cells, vertex_gaps, wall_arc_origin
 
@@ -87,6 +87,11 @@ class TrackerOptions:
     size_exclusion : BLOCK particles larger than the local gap they head into
     pair_contacts : detect particle–particle contacts
     max_substeps : sub-steps per particle per step before it is put in ERROR
+    slide_below : m/s — wall contacts approaching slower than this are persistent (sliding)
+        contacts, not reported: the particle slides along the wall while the flow presses it
+        on. Set it below the smallest velocity at which the coupling layer would decide
+        anything (the criterion's sticking velocity of micron gum is of order 0.1–1 m/s);
+        0 reports every contact (and a rebound with e_n = 0 then stalls).
     """
 
     gravity: tuple[float, float] | None = None
@@ -102,6 +107,7 @@ class TrackerOptions:
     size_exclusion: bool = True
     pair_contacts: bool = True
     max_substeps: int = 100_000
+    slide_below: float = 1e-6
 
     def params(self, field: FieldArrays) -> np.ndarray:
         """The (N_PARAMS,) float64 array the kernels read (slots in ``forces``)."""
@@ -139,6 +145,9 @@ class TrackerOptions:
         p[P_MAX_SUB] = self.max_substeps
         p[P_GAP_CHECK] = float(self.size_exclusion)
         p[P_PAIRS] = float(self.pair_contacts)
+        if not self.slide_below >= 0:
+            raise InputError(f"TrackerOptions.slide_below = {self.slide_below}; must be >= 0")
+        p[P_V_SLIDE] = self.slide_below
         return p
 
 
@@ -300,7 +309,8 @@ class Tracker:
                      self.ev_other, self.snap_pos, self.snap_vel, self.snap_time, self.origin,
                      self.inv, self.size, f.neighbors, f.elements, f.elem_p2, f.velocity,
                      f.pressure, self.grid, self.gstart, self.gitems, self.wstart,
-                     self.witems, self.wall_segments, self.wall_tags, self.gaps, self.prm)
+                     self.witems, self.wall_segments, self.wall_tags, self.wall_velocity,
+                     self.gaps, self.prm)
 
     def _pairs(self, ps: st.ParticleSet) -> int:
         """Broad phase (cell list) + narrow phase + resolution; returns accepted pairs."""

@@ -1,0 +1,313 @@
+"""Every njit kernel of the tracker against a plain NumPy reference on random inputs."""
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from valvedep.particles import analytic_fields as af
+from valvedep.particles import collisions as co
+from valvedep.particles import forces as fo
+from valvedep.particles import integrate as ig
+from valvedep.particles import interpolate as ip
+from valvedep.particles import locate as lo
+from valvedep.particles import walls as wa
+
+
+@pytest.fixture(scope="module")
+def mesh():
+    v, el = af.rect_mesh(12, 9, jitter=0.6, seed=3)
+    v = v * [30e-6, 3e-6]
+    from valvedep.fieldarrays import p2_topology
+    # orientation as field_from_functions does
+    a, b, c = (v[el[:, k]] for k in range(3))
+    cross = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    el = el.copy()
+    el[cross < 0] = el[cross < 0][:, [0, 2, 1]]
+    p2, elem_p2, nbr = p2_topology(v, el)
+    return v, el, p2, elem_p2, nbr
+
+
+def _bary_ref(v, el, e, x, y):
+    p = v[el[e]]
+    T = np.array([[p[1, 0] - p[0, 0], p[2, 0] - p[0, 0]], [p[1, 1] - p[0, 1], p[2, 1] - p[0, 1]]])
+    return np.linalg.solve(T, [x - p[0, 0], y - p[0, 1]])
+
+
+def test_barycentric_and_locate_match_brute_force(mesh, rng):
+    v, el, p2, elem_p2, nbr = mesh
+    origin, inv, size = lo.element_geometry(v, el)
+    grid, gs, gi = lo.build_grid(v, el)
+    pts = rng.random((400, 2)) * [30e-6, 3e-6]
+    for x, y in pts:
+        start = int(rng.integers(-1, len(el)))
+        e, l1, l2 = lo.locate(x, y, start, origin, inv, nbr, grid, gs, gi)
+        assert e >= 0
+        ref = _bary_ref(v, el, e, x, y)
+        np.testing.assert_allclose([l1, l2], ref, rtol=0, atol=1e-12)
+        assert min(1 - l1 - l2, l1, l2) >= -1e-12
+    # outside points are not located
+    for x, y in [(-1e-6, 1e-6), (31e-6, 1e-6), (5e-6, -1e-9), (5e-6, 3.01e-6), (np.nan, 0.0)]:
+        assert lo.locate(x, y, 0, origin, inv, nbr, grid, gs, gi)[0] == -1
+    # vertices are found (inside one of their elements)
+    for k in rng.integers(0, len(v), 30):
+        e, l1, l2 = lo.locate(v[k, 0], v[k, 1], 0, origin, inv, nbr, grid, gs, gi)
+        assert e >= 0 and k in el[e]
+
+
+def _p2_ref(v, el, elem_p2, vel, e, x, y):
+    """NumPy reference: P2 basis assembled from its monomial form on the element."""
+    l1, l2 = _bary_ref(v, el, e, x, y)
+    l0 = 1 - l1 - l2
+    L = np.array([l0, l1, l2])
+    N = np.array([l0 * (2 * l0 - 1), l1 * (2 * l1 - 1), l2 * (2 * l2 - 1),
+                  4 * l0 * l1, 4 * l1 * l2, 4 * l2 * l0])
+    u = N @ vel[elem_p2[e]]
+    # gradient by complex-step-free central differences of the exact quadratic
+    h = 1e-3 * np.sqrt(np.abs(np.linalg.det(np.array([v[el[e, 1]] - v[el[e, 0]],
+                                                        v[el[e, 2]] - v[el[e, 0]]]))))
+
+    def val(xx, yy):
+        m1, m2 = _bary_ref(v, el, e, xx, yy)
+        m0 = 1 - m1 - m2
+        return np.array([m0 * (2 * m0 - 1), m1 * (2 * m1 - 1), m2 * (2 * m2 - 1),
+                         4 * m0 * m1, 4 * m1 * m2, 4 * m2 * m0]) @ vel[elem_p2[e]]
+    gx = (val(x + h, y) - val(x - h, y)) / (2 * h)     # exact for quadratics
+    gy = (val(x, y + h) - val(x, y - h)) / (2 * h)
+    lap = ((val(x + h, y) - 2 * val(x, y) + val(x - h, y))
+           + (val(x, y + h) - 2 * val(x, y) + val(x, y - h))) / h ** 2
+    return u, gx, gy, lap, L
+
+
+def test_p2_velocity_gradient_laplacian_vs_numpy(mesh, rng):
+    v, el, p2, elem_p2, nbr = mesh
+    origin, inv, size = lo.element_geometry(v, el)
+    vel = rng.normal(size=(len(p2), 2))
+    for _ in range(60):
+        e = int(rng.integers(len(el)))
+        w = rng.dirichlet([1, 1, 1])
+        x, y = w @ v[el[e]]
+        l1, l2 = lo.barycentric(x, y, e, origin, inv)
+        ux, uy, uxx, uxy, uyx, uyy = ip.p2_velocity(e, l1, l2, inv, elem_p2, vel)
+        u, gx, gy, lap, _ = _p2_ref(v, el, elem_p2, vel, e, x, y)
+        scale = np.abs(vel).max()
+        np.testing.assert_allclose([ux, uy], u, atol=1e-12 * scale)
+        gs = scale / size[e]
+        np.testing.assert_allclose([uxx, uyx], gx, atol=1e-6 * gs)
+        np.testing.assert_allclose([uxy, uyy], gy, atol=1e-6 * gs)
+        lx, ly = ip.p2_laplacian(e, inv, elem_p2, vel)
+        np.testing.assert_allclose([lx, ly], lap, rtol=1e-4, atol=1e-4 * gs / size[e])
+
+
+def test_p2_reproduces_quadratic_field_exactly(mesh, rng):
+    v, el, p2, elem_p2, nbr = mesh
+    origin, inv, size = lo.element_geometry(v, el)
+    s = 1e5
+    fx = lambda x, y: 1 + 2 * s * x - 3 * s * y + 4 * (s * x) ** 2 + s * x * s * y  # noqa
+    vel = np.column_stack([fx(p2[:, 0], p2[:, 1]), fx(p2[:, 1], p2[:, 0])])
+    pres = fx(v[:, 0], v[:, 1]) * 0 + 7 * s * v[:, 0] - 2 * s * v[:, 1]
+    for _ in range(40):
+        e = int(rng.integers(len(el)))
+        x, y = rng.dirichlet([1, 1, 1]) @ v[el[e]]
+        l1, l2 = lo.barycentric(x, y, e, origin, inv)
+        ux, uy, uxx, uxy, uyx, uyy = ip.p2_velocity(e, l1, l2, inv, elem_p2, vel)
+        np.testing.assert_allclose([ux, uy], [fx(x, y), fx(y, x)], rtol=1e-12)
+        np.testing.assert_allclose(uxx, 2 * s + 8 * s * s * x + s * s * y, rtol=1e-9)
+        np.testing.assert_allclose(uxy, -3 * s + s * s * x, rtol=1e-9)
+        lx, ly = ip.p2_laplacian(e, inv, elem_p2, vel)
+        np.testing.assert_allclose([lx, ly], [8 * s * s, 8 * s * s], rtol=1e-8)
+        np.testing.assert_allclose(ip.p1_gradient(e, inv, el, pres), [7 * s, -2 * s],
+                                   rtol=1e-10)
+        np.testing.assert_allclose(ip.p1_value(e, l1, l2, el, pres), 7 * s * x - 2 * s * y,
+                                   rtol=1e-10, atol=1e-12)
+
+
+def test_segment_closest_vs_numpy(rng):
+    for _ in range(300):
+        a, b, p = rng.normal(size=(3, 2))
+        d, t, cx, cy = wa.segment_closest(p[0], p[1], a[0], a[1], b[0], b[1])
+        ts = np.linspace(0, 1, 2001)
+        dd = np.hypot(*(a + ts[:, None] * (b - a) - p).T)
+        assert d <= dd.min() + 1e-14                       # nothing on the segment is closer
+        tr = np.clip((p - a) @ (b - a) / ((b - a) @ (b - a)), 0, 1)
+        assert t == pytest.approx(tr, abs=1e-12)
+        assert d == pytest.approx(np.linalg.norm(a + tr * (b - a) - p), rel=1e-12)
+        np.testing.assert_allclose(np.hypot(cx - p[0], cy - p[1]), d, rtol=1e-12)
+
+
+def test_relax_1d_vs_closed_form_and_linear_ode(rng):
+    from scipy.linalg import expm
+    for _ in range(200):
+        tau = 10 ** rng.uniform(-9, -2)
+        h = tau * 10 ** rng.uniform(-6, 8)
+        x0, v0, w0, k = rng.normal(size=4) * [1e-6, 1.0, 1.0, 1e3]
+        x1, v1 = ig.relax_1d(x0, v0, w0, k, tau, h)
+        # reference: augmented linear system z = [x, v, w, 1], w' = k  -> exact via expm
+        A = np.array([[0, 1, 0, 0], [0, -1 / tau, 1 / tau, 0], [0, 0, 0, k], [0, 0, 0, 0]])
+        s = h / tau
+        if s < 50:
+            z = expm(A * h) @ [x0, v0, w0, 1.0]
+            scale = abs(x0) + (abs(v0) + abs(w0)) * max(h, tau) + abs(k) * h * max(h, tau)
+            np.testing.assert_allclose(x1, z[0], rtol=1e-9, atol=1e-9 * scale)
+            np.testing.assert_allclose(v1, z[1], rtol=1e-9,
+                                       atol=1e-9 * (abs(v0) + abs(w0) + abs(k) * h))
+        else:  # stiff: closed form with exp(-s) = 0
+            np.testing.assert_allclose(v1, w0 + k * h - k * tau, rtol=1e-12, atol=1e-12)
+            np.testing.assert_allclose(
+                x1, x0 + tau * v0 + w0 * (h - tau) + k * (h * h / 2 - tau * h + tau * tau),
+                rtol=1e-12, atol=1e-15)
+
+
+def test_phi_factors_continuous_across_series_switch():
+    s = np.array([0.01 * (1 - 1e-12), 0.01 * (1 + 1e-12)])
+    f = np.array([ig.phi_factors(x) for x in s])
+    np.testing.assert_allclose(f[0], f[1], rtol=1e-9)
+    # exact values at the switch (long double reference)
+    x = np.longdouble(0.01)
+    e = np.exp(-x)
+    ref = [e, 1 - e, x - 1 + e, x * x / 2 - x + 1 - e]
+    np.testing.assert_allclose(f[1], np.array(ref, dtype=float), rtol=1e-11)
+
+
+def _brenner_ref(eps, nterms=3000):
+    al = np.arccosh(1 + eps)
+    n = np.arange(1, nterms + 1, dtype=float)
+    with np.errstate(over="ignore", invalid="ignore"):
+        num = 2 * np.sinh((2 * n + 1) * al) + (2 * n + 1) * np.sinh(2 * al)
+        den = 4 * np.sinh((n + 0.5) * al) ** 2 - (2 * n + 1) ** 2 * np.sinh(al) ** 2
+        term = n * (n + 1) / ((2 * n - 1) * (2 * n + 3)) * (num / den - 1)
+    term = term[np.isfinite(term)]
+    return 4 / 3 * np.sinh(al) * term.sum()
+
+
+def test_drag_factors_vs_numpy_and_literature(rng):
+    for re in 10 ** rng.uniform(-6, 3, 50):
+        assert fo.schiller_naumann(re) == pytest.approx(1 + 0.15 * re ** 0.687, rel=1e-14)
+    assert fo.schiller_naumann(2000.0) == pytest.approx(0.44 * 2000 / 24)
+    for eps in 10 ** rng.uniform(np.log10(fo.BRENNER_LUB_EPS), 1.3, 30):
+        assert fo.brenner_normal(eps) == pytest.approx(_brenner_ref(eps), rel=1e-12)
+    # Brenner's published values: h/a = 1.1276 -> 9.2518, 1.5431 -> 3.0361, 3.7622 -> 1.4129
+    for ha, f in [(1.1276, 9.2518), (1.5431, 3.0361), (3.7622, 1.4129)]:
+        assert fo.brenner_normal(ha - 1) == pytest.approx(f, rel=2e-4)
+    # lubrication switch: within 0.1 % of the exact series
+    e = fo.BRENNER_LUB_EPS
+    assert fo.brenner_normal(e * 0.999999) == pytest.approx(_brenner_ref(e), rel=1e-3)
+    # parallel: continuous at the switch, Faxén far away, GCB lubrication near
+    e = fo.GCB_FAXEN_EPS
+    assert fo.gcb_parallel(e * (1 - 1e-9)) == pytest.approx(fo.gcb_parallel(e * (1 + 1e-9)),
+                                                            rel=1e-6)
+    assert fo.gcb_parallel(1e-4) == pytest.approx(-(8 / 15) * np.log(1e-4) + 0.9588)
+    a = 1 / 11.0
+    assert fo.gcb_parallel(10.0) == pytest.approx(
+        1 / (1 - 9 / 16 * a + a ** 3 / 8 - 45 / 256 * a ** 4 - a ** 5 / 16), rel=1e-14)
+
+
+def test_saffman_mei_lift_vs_numpy(rng):
+    for _ in range(100):
+        wx, wy = rng.normal(size=2)
+        om = rng.normal() * 1e5
+        d = 10 ** rng.uniform(-7, -5)
+        rho, mu = 719.0, 5e-4
+        fx, fy = fo.saffman_mei_lift(wx, wy, om, d, rho, mu)
+        re_p = rho * np.hypot(wx, wy) * d / mu
+        re_s = rho * abs(om) * d * d / mu
+        beta = 0.5 * re_s / re_p
+        c = ((1 - 0.3314 * np.sqrt(beta)) * np.exp(-0.1 * re_p) + 0.3314 * np.sqrt(beta)
+             if re_p <= 40 else 0.0524 * np.sqrt(beta * re_p))
+        F = 1.615 * np.sqrt(mu * rho) * d * d / np.sqrt(abs(om)) * c * np.cross(
+            [wx, wy, 0.0], [0.0, 0.0, om])
+        np.testing.assert_allclose([fx, fy], F[:2], rtol=1e-12, atol=1e-30)
+
+
+def test_first_contact_time_vs_roots(rng):
+    for _ in range(500):
+        r0 = rng.normal(size=2) * 3
+        w = rng.normal(size=2) * 2
+        R = rng.uniform(0.5, 2.0)
+        T = rng.uniform(0.1, 3)
+        tau = co.first_contact_time(r0[0], r0[1], w[0], w[1], R, T)
+        roots = np.roots([w @ w, 2 * r0 @ w, r0 @ r0 - R * R])
+        real = np.sort(roots[np.isreal(roots)].real)
+        if r0 @ r0 <= R * R:
+            assert tau == (0.0 if r0 @ w < 0 else -1.0)
+        elif r0 @ w < 0 and len(real) and 0 <= real[0] <= T:
+            assert tau == pytest.approx(real[0], rel=1e-9, abs=1e-12)
+        else:
+            assert tau == -1.0
+
+
+def test_outcome_operators_conserve_momentum(rng):
+    for _ in range(200):
+        v1, v2, n = rng.normal(size=(3, 2))
+        n /= np.linalg.norm(n)
+        m1, m2 = 10 ** rng.uniform(-15, -9, 2)
+        en, et = rng.uniform(0, 1, 2)
+        a, b, c, d = co.rebound_pair(*v1, *v2, m1, m2, *n, en, et)
+        np.testing.assert_allclose(m1 * np.array([a, b]) + m2 * np.array([c, d]),
+                                   m1 * v1 + m2 * v2, rtol=1e-12, atol=1e-12 * (m1 + m2))
+        g, g1 = v1 - v2, np.array([a - c, b - d])
+        t = np.array([-n[1], n[0]])
+        gn = g @ n
+        assert g1 @ n == pytest.approx(-en * gn if gn < 0 else gn, abs=1e-12)
+        assert g1 @ t == pytest.approx(et * (g @ t), abs=1e-12)
+        # wall
+        uw = rng.normal(size=2)
+        wx, wy = co.rebound_wall(*v1, *uw, *n, en, et)
+        gr = v1 - uw
+        q = np.array([wx, wy]) - uw
+        assert q @ n == pytest.approx(-en * (gr @ n) if gr @ n < 0 else gr @ n, abs=1e-12)
+        assert q @ t == pytest.approx(et * (gr @ t), abs=1e-12)
+        # merge
+        x1, x2 = rng.normal(size=(2, 2))
+        d1, d2 = 10 ** rng.uniform(-6, -5, 2)
+        x, y, ux, uy, dd, rho = co.merge_pair(*x1, *v1, d1, m1, *x2, *v2, d2, m2)
+        np.testing.assert_allclose((m1 + m2) * np.array([ux, uy]), m1 * v1 + m2 * v2,
+                                   rtol=1e-12, atol=1e-12 * (m1 + m2))
+        np.testing.assert_allclose(dd ** 3, d1 ** 3 + d2 ** 3, rtol=1e-12)
+        np.testing.assert_allclose(rho * np.pi * dd ** 3 / 6, m1 + m2, rtol=1e-12)
+        np.testing.assert_allclose([x, y], (m1 * x1 + m2 * x2) / (m1 + m2), rtol=1e-12)
+
+
+def test_cell_list_pairs_match_ckdtree(rng):
+    n = 3000
+    p = rng.random((n, 2)) * 1e-4
+    L = 3e-6
+    active = rng.random(n) < 0.9
+    lo_ = p.min(axis=0)
+    nx, ny = (int(v) for v in np.floor((p.max(axis=0) - lo_) / L) + 1)
+    start = np.zeros(nx * ny + 1, np.int64)
+    items = np.zeros(n, np.int64)
+    pcell = np.zeros(n, np.int64)
+    co.build_cells(p[:, 0], p[:, 1], active, lo_[0], lo_[1], L, nx, ny, start, items, pcell)
+    found = set()
+    for i in np.flatnonzero(active):
+        ix, iy = divmod(pcell[i], ny)
+        for ox in (-1, 0, 1):
+            for oy in (-1, 0, 1):
+                jx, jy = ix + ox, iy + oy
+                if 0 <= jx < nx and 0 <= jy < ny:
+                    c = jx * ny + jy
+                    for j in items[start[c]:start[c + 1]]:
+                        if j > i and np.hypot(*(p[i] - p[j])) <= L:
+                            found.add((i, j))
+    idx = np.flatnonzero(active)
+    ref = {(idx[a], idx[b]) for a, b in cKDTree(p[idx]).query_pairs(L)}
+    assert found == ref and len(ref) > 50
+
+
+def test_vertex_gaps_vs_numpy_channel():
+    f = af.poiseuille_channel(30e-6, 3e-6, 1.0, angle=0.3, nx=10, ny=4)
+    out = np.empty(len(f.vertices))
+    wa.vertex_gaps(f.vertices, f.wall_segments, out)
+    np.testing.assert_allclose(out, 3e-6, rtol=1e-9)
+    # a step: chamber 12 µm for x < 10 µm, gap 3 µm after: chord lengths by hand
+    segs = np.array([[[0, 0], [30, 0]], [[30, 3], [10, 3]], [[10, 3], [10, 12]],
+                     [[10, 12], [0, 12]]], float) * 1e-6
+    pts = np.array([[5, 6], [20, 1], [5, 0.5], [12, 2.5], [10, 3]], float) * 1e-6
+    out = np.empty(len(pts))
+    wa.vertex_gaps(pts, segs, out)
+    # (5,6): nearest wall x=10 face? no: distances 6 (bottom), 6 (top), 5 (face) -> face,
+    # chord horizontal to x = 0 (open) -> open
+    assert out[0] == wa.OPEN_GAP
+    np.testing.assert_allclose(out[1:4], [3e-6, 12e-6, 3e-6], rtol=1e-9)
+    # the corner (10, 3) of the solid: mean normal (−1, −1)/√2 -> hits the spool at y = 0
+    np.testing.assert_allclose(out[4], 3e-6 * np.sqrt(2), rtol=1e-9)
