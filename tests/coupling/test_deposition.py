@@ -40,10 +40,10 @@ def test_deposits_are_conserved_and_binned(rng):
 
 
 def test_thickness_of_a_uniform_layer_planar_and_axisymmetric():
-    for axi, area in ((False, 1e-3), (True, 2 * np.pi * 2e-3 * 1e-3)):
+    for axi, area in ((False, 1e-3 * 0.0157), (True, 2 * np.pi * 2e-3 * 1e-3)):
         segs = SEGS + np.array([0.0, 2e-3])       # walls at r = 2 mm and 2.003 mm
         m = DepositionMap.empty(segs, TAGS, ("spool", "sleeve"), t_end=1.0, bin_length=1e-4,
-                                axisymmetric=axi)
+                                axisymmetric=axi, span=0.0157)
         assert m.bin_area[m.tag_slice("spool")].sum() == pytest.approx(area, rel=1e-12)
         d = 1e-6
         s = np.linspace(0.5e-5, 1e-3 - 0.5e-5, 100)

@@ -77,6 +77,7 @@ class ContactModel:
     metal_restitution: float = 0.9
     stats: dict = field(default_factory=lambda: {"contacts": 0, "stick": 0, "rebound": 0,
                                                  "wet_changed_to_stick": 0})
+    last: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self):
         if not (np.isfinite(self.viscosity) and self.viscosity > 0):
@@ -134,12 +135,15 @@ class ContactModel:
         psi = np.where(pair, tab.psi_sphere[a, b], tab.psi_plate[a, b])
         outcome = np.zeros(m, np.int64)
         e_n = np.zeros(m)
+        condition = np.zeros(m, np.int64)   # 0: no adhesive partner
+        mode = np.zeros(m, np.int64)
         if adhesive.any():
             s = adhesive
             r = contact.impact(R1[s], R2[s], m1[s], m2[s], tab.E_eff[a, b][s], tab.Gamma[a, b][s],
                                psi[s], tab.e[a, b][s], tab.p_y[a, b][s], vn[s])
             outcome[s] = r.outcome
             e_n[s] = r.restitution
+            condition[s], mode[s] = r.condition, r.mode
         e_n[~adhesive] = self.metal_restitution
         outcome[~adhesive] = contact.REBOUND
         if self.wet:
@@ -154,6 +158,7 @@ class ContactModel:
         with np.errstate(invalid="ignore", divide="ignore"):
             vt_after = contact.tangential_rebound_velocity(vt, vn, e_n, self.friction)
             e_t = np.where(np.abs(vt) > 0, vt_after / vt, 1.0)
+        self.last = {"condition": condition, "mode": mode}
         self.stats["contacts"] += m
         self.stats["stick"] += int(np.count_nonzero(outcome == contact.ADHERE))
         self.stats["rebound"] += int(np.count_nonzero(outcome == contact.REBOUND))

@@ -6,9 +6,9 @@ are laid end to end: a point on segment k at parameter t ∈ [0, 1] has the wall
 The geometry emits each tag's segments along the boundary, so s is the arc length along it.
 
 Real quantities. A deposited parcel carries ``number`` real particles; its volume is
-``number·π d³/6``. In a planar scene a parcel stands for particles per metre of span, so
-volumes are m³ per m of span and the wall area of a bin is its length × 1 m; in an
-axisymmetric scene parcels are whole-annulus particles and the area of a bin is ∫ 2π r ds.
+``number·π d³/6``. In a planar scene the section stands for a strip of depth ``span`` (the
+unrolled circumference 2πR of the spool by default), so the wall area of a bin is its length
+× span; in an axisymmetric scene the area of a bin is ∫ 2π r ds.
 The deposit thickness of a bin is volume / (area · φ), φ the packing fraction of the deposit.
 """
 
@@ -46,23 +46,26 @@ class DepositionMap:
     tag_names: tuple[str, ...]
     s_edges: list[np.ndarray]
     bin_start: np.ndarray
-    bin_area: np.ndarray          # (n_bins,) m² (per m of span in planar scenes)
+    bin_area: np.ndarray          # (n_bins,) m²
     bin_gap: np.ndarray           # (n_bins,) m, local clearance at the wall (inf: open)
+    bin_centre: np.ndarray        # (n_bins, 2) m, area-weighted centre of each bin
     size_edges: np.ndarray
     time_edges: np.ndarray
     count: np.ndarray             # parcels
     number: np.ndarray            # real particles
-    volume: np.ndarray            # m³ (per m of span in planar scenes)
+    volume: np.ndarray            # m³
     density: float                # kg/m³ of the deposited colloid
 
     @classmethod
     def empty(cls, segments, tags, tag_names, t_end: float, bin_length: float,
-              axisymmetric: bool = False, gap_at=None, density: float = 1120.0,
+              axisymmetric: bool = False, span: float = 1.0, gap_at=None,
+              density: float = 1120.0,
               size_edges=DEFAULT_SIZE_EDGES, n_time: int = 10) -> "DepositionMap":
         """An empty map over the walls ``segments`` (n_seg, 2, 2) with ``tags`` (n_seg,).
 
-        ``gap_at(points) -> gaps`` (m) gives the local clearance at bin centres, for the
-        obliteration ratio; without it the gaps are infinite.
+        ``span`` (m) is the depth of a planar scene. ``gap_at(points) -> gaps`` (m) gives the
+        local clearance at bin centres, for the obliteration ratio; without it the gaps are
+        infinite.
         """
         if not (bin_length > 0 and np.isfinite(bin_length)):
             raise InputError(f"deposition bin length {bin_length!r} m must be positive")
@@ -92,14 +95,14 @@ class DepositionMap:
                 if hi <= lo:
                     continue
                 mid = segments[k, 0] + ((0.5 * (lo + hi) - a) / L[k]) * (segments[k, 1] - segments[k, 0])
-                weight = (hi - lo) * (2.0 * np.pi * mid[1] if axisymmetric else 1.0)
+                weight = (hi - lo) * (2.0 * np.pi * mid[1] if axisymmetric else span)
                 area[start[j] + i] += weight
                 centre[start[j] + i] += weight * mid
         with np.errstate(invalid="ignore", divide="ignore"):
             centre = np.where(area[:, None] > 0, centre / area[:, None], np.nan)
         gaps = np.full(n_bins, np.inf) if gap_at is None else np.asarray(gap_at(centre), float)
         shape = (n_bins, len(size_edges) - 1, n_time)
-        return cls(tuple(tag_names), s_edges, np.array(start), area, gaps,
+        return cls(tuple(tag_names), s_edges, np.array(start), area, gaps, centre,
                    np.asarray(size_edges, float), np.linspace(0.0, t_end, n_time + 1),
                    np.zeros(shape, np.int64), np.zeros(shape), np.zeros(shape), float(density))
 
@@ -126,7 +129,7 @@ class DepositionMap:
 
     @property
     def mass(self) -> np.ndarray:
-        """Deposited mass, kg (per m of span in planar scenes), same shape as ``volume``."""
+        """Deposited mass, kg, same shape as ``volume``."""
         return self.volume * self.density
 
     def thickness(self, packing_fraction: float = DEFAULT_PACKING_FRACTION) -> np.ndarray:

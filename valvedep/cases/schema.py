@@ -1,0 +1,291 @@
+"""The case file: one TOML document, validated into frozen dataclasses in SI units.
+
+Every key has exactly one default, declared here next to its unit kind, its allowed range
+and a one-line description (``valvedep cases --keys`` prints the table). Strings with units
+are accepted where a person would write them ("3 um", "120 C", "5 MPa"); bare numbers are SI.
+An unknown section or key, a wrong type or an out-of-range value raises :class:`CaseError`
+naming ``section.key``, the value and what is allowed.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field, fields, replace
+from pathlib import Path
+from typing import Any
+
+from ..errors import CaseError, UnitError
+from ..units import parse_quantity
+
+AUTO = "auto"
+
+
+def _f(default, kind=None, lo=None, hi=None, doc="", choices=None, lo_open=False, auto=False,
+       optional=False):
+    """A schema field: default, unit kind, range [lo, hi] (lo excluded if lo_open), choices."""
+    return field(default=default, metadata=dict(kind=kind, lo=lo, hi=hi, doc=doc,
+                                                choices=choices, lo_open=lo_open, auto=auto,
+                                                optional=optional))
+
+
+@dataclass(frozen=True)
+class GeometryCase:
+    scene: str = _f("plain_land", doc="scene builder", choices=("plain_land", "grooved_land", "metering_edge"))
+    gap: float = _f(3e-6, "length", 0.1e-6, 1e-3, "radial clearance h", lo_open=True)
+    land_length: float = _f(1e-3, "length", 1e-6, 0.1, "axial land length L")
+    chamber_length: float = _f(0.3e-3, "length", 1e-6, 0.1, "axial length of each chamber")
+    chamber_depth: float = _f(0.1e-3, "length", 1e-6, 0.1, "radial depth of the chambers")
+    axisymmetric: bool = _f(False, "bool", doc="r-z formulation instead of a planar section")
+    spool_radius: float = _f(2.5e-3, "length", 0.1e-3, 0.1, "land radius (planar depth = 2 pi R)")
+    groove_count: int = _f(3, "int", 1, 50, "balancing grooves (grooved_land)")
+    groove_width: float = _f(0.1e-3, "length", 1e-6, 0.1, "groove width (grooved_land)")
+    groove_depth: float = _f(0.05e-3, "length", 1e-6, 0.1, "groove depth (grooved_land)")
+    groove_pitch: float = _f(0.3e-3, "length", 1e-6, 0.1, "groove pitch (grooved_land)")
+    opening: float = _f(50e-6, "length", 0.0, 0.1, "metering opening x_v (metering_edge)")
+    port_width: float = _f(0.4e-3, "length", 1e-6, 0.1, "sleeve port width (metering_edge)")
+    port_depth: float = _f(0.2e-3, "length", 1e-6, 0.1, "sleeve port depth (metering_edge)")
+
+
+@dataclass(frozen=True)
+class DriveCase:
+    pressure_drop: float = _f(5e6, "pressure", 0.0, 1e9, "supply-to-return pressure difference")
+    flow_rate: float | None = _f(None, "flow_rate", -1.0, 1.0, "drive by flow rate instead (m3/s)", optional=True)
+    spool_velocity: float = _f(0.0, "velocity", -100.0, 100.0, "axial spool velocity (dither)")
+
+
+@dataclass(frozen=True)
+class FuelCase:
+    name: str = _f("RP-3", doc="fuel (RP-3 / Jet A correlation)", choices=("RP-3", "Jet A", "Jet A-1"))
+    temperature: float = _f(393.15, "temperature", 233.15, 473.15, "fuel temperature (-40 to 200 C)")
+
+
+@dataclass(frozen=True)
+class ColloidCase:
+    concentration: float | str = _f(AUTO, "concentration", 0.0, 100.0,
+                                    "colloid mass concentration; auto = C(T, heating_time)", auto=True)
+    heating_time: float = _f(8 * 3600.0, "time", 0.0, 1e9, "fuel heating time for C(T, t)")
+    activation_energy: float = _f(100e3, None, 1e3, 1e6, "Arrhenius Ea of gum formation, J/mol")
+    threshold: float = _f(1e-3, "concentration", 0.0, 100.0, "visibility threshold C*")
+    production_at_reference: float = _f(2e-3, "concentration", 0.0, 100.0,
+                                        "gum formed in 8 h at 100 C (sets k0)")
+    material: str = _f("colloid", doc="particle material")
+    De: float = _f(20.05e-6, "length", 1e-8, 1e-2, "Rosin-Rammler size (volume-based)", lo_open=True)
+    n: float = _f(0.921, None, 0.1, 10.0, "Rosin-Rammler spread")
+    d_min: float = _f(0.5e-6, "length", 1e-8, 1e-3, "smallest simulated colloid", lo_open=True)
+    d_max: float = _f(60e-6, "length", 1e-8, 1e-2, "largest simulated colloid", lo_open=True)
+
+
+@dataclass(frozen=True)
+class DebrisCase:
+    material: str = _f("iron", doc="debris material", choices=("iron", "copper", "steel440c"))
+    iso4406: str | None = _f(None, "str", doc="ISO 4406 code, e.g. '18/16/13' (off if unset)", optional=True)
+    as4059: int | None = _f(None, "int", -2, 12, "AS4059 class (alternative to iso4406)", optional=True)
+    d_min: float = _f(4e-6, "length", 1e-7, 1e-3, "smallest debris", lo_open=True)
+    d_max: float = _f(40e-6, "length", 1e-7, 1e-2, "largest debris", lo_open=True)
+    parcels: int = _f(200, "int", 1, 10_000_000, "debris parcels when debris is on")
+
+
+@dataclass(frozen=True)
+class PhysicsCase:
+    auto: bool = _f(True, "bool", doc="leave out what the dimensionless numbers show negligible")
+    navier_stokes: bool | str = _f(AUTO, "bool", doc="Navier-Stokes (true), Stokes (false) or auto", auto=True)
+    particle_contacts: bool | str = _f(AUTO, "bool", doc="particle-particle contacts", auto=True)
+    lift: bool | str = _f(AUTO, "bool", doc="Saffman lift", auto=True)
+    added_mass: bool | str = _f(AUTO, "bool", doc="added mass and pressure-gradient force", auto=True)
+    gravity: bool = _f(True, "bool", doc="gravity and buoyancy")
+    wall_corrections: bool = _f(True, "bool", doc="Brenner / Goldman-Cox-Brenner near-wall drag")
+    wet_collisions: bool = _f(True, "bool", doc="lubrication correction of restitution in the fuel")
+    two_way: bool | str = _f(AUTO, "bool", doc="particle drag reaction on the flow", auto=True)
+    feedback_epochs: int = _f(0, "int", 0, 50, "deposit-feedback epochs (0: off)")
+    epoch_hours: float = _f(100.0, None, 1e-6, 1e7, "service hours each feedback epoch stands for", lo_open=True)
+    calibration: str = _f("drop-tests", doc="adhesion calibration name or file")
+    wall_material: str = _f("steel440c", doc="spool and sleeve material")
+    friction: float = _f(0.3, None, 0.0, 10.0, "Coulomb friction of sliding rebounds")
+
+
+@dataclass(frozen=True)
+class NumericsCase:
+    cells_across_gap: int = _f(8, "int", 8, 256, "P2 elements across the clearance")
+    particles: int = _f(2000, "int", 1, 100_000_000, "colloid parcels")
+    seed: int = _f(1, "int", 0, 2**63 - 1, "random seed")
+    dt: float | str = _f(AUTO, "time", 0.0, 1.0, "tracking step; auto = a fraction of the transit time", lo_open=True, auto=True)
+    transits: float = _f(3.0, None, 0.1, 1000.0, "simulated time in land transit times")
+    checkpoint_interval: float = _f(60.0, "time", 0.0, 1e6, "seconds between checkpoints (0: off)")
+
+
+@dataclass(frozen=True)
+class OutputCase:
+    dir: str = _f("valvedep-out", "str", doc="output folder (the case name is appended)")
+    packing_fraction: float = _f(0.64, None, 0.01, 1.0, "deposit packing fraction")
+    critical_fraction: float = _f(0.5, None, 0.01, 1.0, "obliterated fraction of the clearance that sticks")
+    horizon_h: float = _f(1000.0, None, 1e-6, 1e9, "service horizon of the risk index, h", lo_open=True)
+    spool_force: float = _f(100.0, "force", 0.0, 1e6, "available spool driving force", lo_open=True)
+    figures: bool = _f(True, "bool", doc="write PNG figures")
+
+
+@dataclass(frozen=True)
+class Case:
+    name: str = "case"
+    geometry: GeometryCase = field(default_factory=GeometryCase)
+    drive: DriveCase = field(default_factory=DriveCase)
+    fuel: FuelCase = field(default_factory=FuelCase)
+    colloid: ColloidCase = field(default_factory=ColloidCase)
+    debris: DebrisCase = field(default_factory=DebrisCase)
+    physics: PhysicsCase = field(default_factory=PhysicsCase)
+    numerics: NumericsCase = field(default_factory=NumericsCase)
+    output: OutputCase = field(default_factory=OutputCase)
+    source: str = field(default="", compare=False, repr=False)
+
+    @property
+    def debris_on(self) -> bool:
+        return self.debris.iso4406 is not None or self.debris.as4059 is not None
+
+
+_SECTION_TYPES = {"geometry": GeometryCase, "drive": DriveCase, "fuel": FuelCase,
+                  "colloid": ColloidCase, "debris": DebrisCase, "physics": PhysicsCase,
+                  "numerics": NumericsCase, "output": OutputCase}
+
+
+def _convert(section: str, f, value: Any):
+    """Validate and convert one value to SI per its field metadata."""
+    md, where = f.metadata, f"{section}.{f.name}"
+    kind = md["kind"]
+    if md["auto"] and isinstance(value, str) and value.strip().lower() == AUTO:
+        return AUTO
+    if kind == "bool":
+        if not isinstance(value, bool):
+            raise CaseError(f"{where} = {value!r} must be true or false"
+                            + (" or \"auto\"" if md["auto"] else ""))
+        return value
+    if kind == "int":
+        if not isinstance(value, int) or isinstance(value, bool):
+            raise CaseError(f"{where} = {value!r} must be an integer")
+        out = value
+    elif kind == "str" or (kind is None and isinstance(f.default, str)):
+        if not isinstance(value, str):
+            raise CaseError(f"{where} = {value!r} must be a string")
+        if md["choices"] and value not in md["choices"]:
+            raise CaseError(f"{where} = {value!r} is not one of {', '.join(md['choices'])}")
+        if not value.strip() or not value.isprintable():
+            raise CaseError(f"{where} = {value!r} must be a non-empty printable string")
+        return value
+    else:
+        if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+            raise CaseError(f"{where} = {value!r} must be a number"
+                            + (f" or a {kind} with a unit" if kind else ""))
+        if isinstance(value, str) and kind is None:
+            raise CaseError(f"{where} = {value!r} must be a plain number")
+        try:
+            out = parse_quantity(value, kind) if kind else float(value)
+        except UnitError as exc:
+            raise CaseError(f"{where}: {exc}") from None
+        if not math.isfinite(out):
+            raise CaseError(f"{where} = {value!r} must be finite")
+    lo, hi = md["lo"], md["hi"]
+    if lo is not None and (out < lo or (md["lo_open"] and out == lo)) or hi is not None and out > hi:
+        bounds = f"{'(' if md['lo_open'] else '['}{lo:g}, {hi:g}]"
+        raise CaseError(f"{where} = {value!r} is out of range: allowed {bounds}"
+                        + (f" (SI: {_si_unit(kind)})" if kind else ""))
+    return out
+
+
+def _si_unit(kind: str) -> str:
+    return {"length": "m", "velocity": "m/s", "pressure": "Pa", "temperature": "K", "time": "s",
+            "concentration": "kg/m3", "force": "N", "flow_rate": "m3/s", "mass": "kg",
+            "angle": "deg"}.get(kind, "")
+
+
+def _section(name: str, cls, table) -> Any:
+    if not isinstance(table, dict):
+        raise CaseError(f"[{name}] must be a table of keys, got {table!r}")
+    known = {f.name: f for f in fields(cls)}
+    values = {}
+    for key, value in table.items():
+        if key not in known:
+            raise CaseError(f"unknown key {name}.{key}; allowed in [{name}]: {', '.join(known)}")
+        values[key] = _convert(name, known[key], value)
+    return cls(**values)
+
+
+def case_from_dict(doc: dict, name: str = "case", source: str = "") -> Case:
+    """A validated :class:`Case` from a parsed TOML document."""
+    if not isinstance(doc, dict):
+        raise CaseError("a case must be a TOML table")
+    unknown = [k for k in doc if k not in _SECTION_TYPES and k != "name"]
+    if unknown:
+        raise CaseError(f"unknown section [{unknown[0]}]; allowed: {', '.join(_SECTION_TYPES)}")
+    case_name = doc.get("name", name)
+    if not isinstance(case_name, str) or not case_name.strip() or not case_name.replace("-", "").replace("_", "").isalnum():
+        raise CaseError(f"name = {case_name!r} must be letters, digits, '-' or '_'")
+    sections = {k: _section(k, cls, doc.get(k, {})) for k, cls in _SECTION_TYPES.items()}
+    case = Case(name=case_name, source=source, **sections)
+    _cross_checks(case)
+    return case
+
+
+def _cross_checks(case: Case) -> None:
+    g, c, d = case.geometry, case.colloid, case.debris
+    if c.d_min >= c.d_max:
+        raise CaseError(f"colloid.d_min = {c.d_min:g} m must be below colloid.d_max = {c.d_max:g} m")
+    if d.d_min >= d.d_max:
+        raise CaseError(f"debris.d_min = {d.d_min:g} m must be below debris.d_max = {d.d_max:g} m")
+    if d.iso4406 is not None and d.as4059 is not None:
+        raise CaseError("debris.iso4406 and debris.as4059 are alternatives: give one")
+    if c.d_min >= g.chamber_depth:
+        raise CaseError(f"colloid.d_min = {c.d_min:g} m: every colloid would be larger than the "
+                        f"chamber (geometry.chamber_depth = {g.chamber_depth:g} m)")
+    if g.gap >= g.chamber_depth:
+        raise CaseError(f"geometry.gap = {g.gap:g} m must be smaller than geometry.chamber_depth "
+                        f"= {g.chamber_depth:g} m")
+    if case.drive.flow_rate is None and case.drive.pressure_drop == 0 and case.drive.spool_velocity == 0:
+        pass  # zero flow: pure settling is a valid scene
+
+
+def load_case(path) -> Case:
+    """Read and validate a case file (TOML)."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise CaseError(f"case file {path} does not exist") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise CaseError(f"cannot read case file {path}: {exc}") from None
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise CaseError(f"case file {path} is not valid TOML: {exc}") from None
+    return case_from_dict(doc, name=path.stem, source=text)
+
+
+def with_overrides(case: Case, **sections) -> Case:
+    """A copy of ``case`` with some keys replaced: ``with_overrides(c, numerics={'seed': 2})``."""
+    new = {}
+    for name, values in sections.items():
+        cls = _SECTION_TYPES[name]
+        known = {f.name: f for f in fields(cls)}
+        conv = {}
+        for k, v in values.items():
+            if k not in known:
+                raise CaseError(f"unknown key {name}.{k}")
+            conv[k] = _convert(name, known[k], v)
+        new[name] = replace(getattr(case, name), **conv)
+    out = replace(case, **new)
+    _cross_checks(out)
+    return out
+
+
+def key_table() -> list[tuple[str, str, str, str]]:
+    """(section.key, default, unit/range, description) for every key, for docs and the CLI."""
+    rows = []
+    for sname, cls in _SECTION_TYPES.items():
+        for f in fields(cls):
+            md = f.metadata
+            unit = _si_unit(md["kind"]) if md["kind"] else ""
+            rng = ""
+            if md["choices"]:
+                rng = " | ".join(md["choices"])
+            elif md["lo"] is not None:
+                rng = f"{'(' if md['lo_open'] else '['}{md['lo']:g}, {md['hi']:g}] {unit}".strip()
+            rows.append((f"{sname}.{f.name}", repr(f.default), rng, md["doc"]))
+    return rows

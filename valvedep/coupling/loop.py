@@ -1,0 +1,144 @@
+"""The coupled time loop: inject → track → adjudicate every contact → deposit.
+
+The loop advances in injection windows. At the start of a window the parcels born in it join
+the set (so no particle exists before its birth: pair contacts only ever see particles that
+are really in the fluid); then the tracker advances everyone to the end of the window,
+stopping at contacts, which the :class:`~valvedep.coupling.adjudicate.ContactModel` decides
+and the tracker applies, until the window is done.
+
+Weights. Parcel k stands for ``weight[k]`` real particles. When two parcels agglomerate the
+survivor's weight becomes (w_i m_i + w_j m_j) / m_merged, which conserves the real mass (the
+tracker conserves the parcels' mass and momentum).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+
+from ..particles import state as st
+
+EVENT_LOG_DTYPE = np.dtype([("time", "f8"), ("kind", "i1"), ("i", "i8"), ("j", "i8"),
+                            ("x", "f8"), ("y", "f8"), ("tag", "i4"), ("s", "f8"),
+                            ("vn", "f8"), ("vt", "f8"), ("angle", "f8"), ("d", "f8"),
+                            ("condition", "i1"), ("mode", "i1"), ("outcome", "i1"),
+                            ("e_n", "f8")])
+
+
+def concatenate(a: st.ParticleSet, b: st.ParticleSet) -> st.ParticleSet:
+    """One ParticleSet holding ``a`` then ``b`` (indices of ``a`` unchanged)."""
+    return st.ParticleSet(**{f.name: np.concatenate([getattr(a, f.name), getattr(b, f.name)])
+                             for f in fields(st.ParticleSet)})
+
+
+@dataclass
+class Injection:
+    """Parcels to inject, sorted by birth time (all arrays (n,) or (n, 2), SI)."""
+
+    pos: np.ndarray
+    vel: np.ndarray
+    diameter: np.ndarray
+    density: np.ndarray
+    material: np.ndarray
+    weight: np.ndarray
+    birth: np.ndarray
+
+    def __post_init__(self):
+        order = np.argsort(self.birth, kind="stable")
+        for f in fields(self):
+            setattr(self, f.name, np.ascontiguousarray(getattr(self, f.name)[order]))
+
+
+@dataclass
+class TrackResult:
+    """What the loop produced: the final parcel set, weights, deposits and the event log."""
+
+    particles: st.ParticleSet
+    weight: np.ndarray
+    deposit_s: np.ndarray          # wall coordinate of each deposited parcel, m (NaN)
+    deposit_tag: np.ndarray        # wall tag of each deposited parcel (-1)
+    events: np.ndarray             # EVENT_LOG_DTYPE
+    injected_mass: float           # kg, real
+    stats: dict = field(default_factory=dict)
+
+
+def track(tracker, model, injection: Injection, t_end: float, dt: float, n_windows: int,
+          window_end: float | None = None, progress=None) -> TrackResult:
+    """Run the coupled loop to ``t_end``; births in [0, window_end] over ``n_windows`` windows.
+
+    ``progress(done_fraction, ps)`` is called after every window.
+    """
+    window_end = t_end if window_end is None else window_end
+    edges = np.linspace(0.0, window_end, n_windows + 1)
+    edges = np.append(edges, t_end) if t_end > window_end else edges
+    ps = st.ParticleSet.create(np.zeros((0, 2)), diameter=np.zeros(0) + 1.0, density=1.0)
+    weight = np.zeros(0)
+    dep_s, dep_tag = np.zeros(0), np.zeros(0, np.int64)
+    log = []
+    injected = 0
+    initial_mass = injection.weight * injection.density * np.pi / 6 * injection.diameter**3
+    for w in range(len(edges) - 1):
+        t1 = edges[w + 1]
+        last = w == len(edges) - 2
+        born = (injection.birth < t1) | last
+        born &= np.arange(len(injection.birth)) >= injected
+        nb = int(born.sum())
+        if nb:
+            sl = slice(injected, injected + nb)
+            new = st.ParticleSet.create(injection.pos[sl], injection.diameter[sl],
+                                        injection.density[sl], vel=injection.vel[sl],
+                                        material=injection.material[sl], time=injection.birth[sl])
+            ps = concatenate(ps, new)
+            weight = np.concatenate([weight, injection.weight[sl]])
+            dep_s = np.concatenate([dep_s, np.full(nb, np.nan)])
+            dep_tag = np.concatenate([dep_tag, np.full(nb, -1, np.int64)])
+            injected += nb
+        while True:
+            events = tracker.advance(ps, t1, dt)
+            if len(events) == 0:
+                break
+            outcome, e_n, e_t = model(events, ps)
+            mass_before = ps.mass.copy()
+            tracker.apply_outcomes(ps, events, outcome, e_n, e_t)
+            _book(events, outcome, ps, weight, mass_before, dep_s, dep_tag)
+            log.append(_log_rows(events, outcome, e_n, ps, model))
+        if progress is not None:
+            progress(t1 / t_end, ps)
+    events = np.concatenate(log) if log else np.zeros(0, EVENT_LOG_DTYPE)
+    return TrackResult(ps, weight, dep_s, dep_tag, events, float(initial_mass.sum()),
+                       stats=dict(getattr(model, "stats", {})))
+
+
+def _book(events, outcome, ps, weight, mass_before, dep_s, dep_tag) -> None:
+    """Deposit coordinates and agglomerate weights after the tracker applied the outcomes."""
+    for k in range(len(events)):
+        if outcome[k] != 1:
+            continue
+        i, j = int(events["i"][k]), int(events["j"][k])
+        if events["kind"][k] == 1 or (events["kind"][k] == 2 and events["dep"][k]):
+            if ps.status[i] == st.DEPOSITED:
+                if events["kind"][k] == 1:
+                    dep_s[i], dep_tag[i] = events["s"][k], events["tag"][k]
+                else:   # stuck on a deposit: it sits where its partner sits
+                    dep_s[i], dep_tag[i] = dep_s[j], dep_tag[j]
+        elif events["kind"][k] == 2:
+            merged = i if ps.status[j] == st.AGGLOMERATED else j
+            gone = j if merged == i else i
+            if ps.status[gone] == st.AGGLOMERATED:
+                real_mass = weight[i] * mass_before[i] + weight[j] * mass_before[j]
+                weight[merged] = real_mass / ps.mass[merged]
+                weight[gone] = 0.0
+
+
+def _log_rows(events, outcome, e_n, ps, model) -> np.ndarray:
+    rows = np.zeros(len(events), EVENT_LOG_DTYPE)
+    for name in ("time", "kind", "i", "j", "x", "y", "tag", "s", "vn", "vt", "angle"):
+        rows[name] = events[name]
+    rows["d"] = ps.diameter[events["i"]]
+    rows["outcome"] = outcome
+    rows["e_n"] = e_n
+    last = getattr(model, "last", None)
+    if last is not None:
+        rows["condition"], rows["mode"] = last["condition"], last["mode"]
+    return rows
