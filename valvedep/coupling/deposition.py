@@ -55,6 +55,34 @@ class DepositionMap:
     number: np.ndarray            # real particles
     volume: np.ndarray            # m³
     density: float                # kg/m³ of the deposited colloid
+    segments: np.ndarray          # (n_seg, 2, 2) m, the walls the wall coordinate runs along
+    segment_tags: np.ndarray      # (n_seg,)
+
+    def bin_pieces(self):
+        """The walls cut at the bin edges: pieces (m, 2, 2) in m and the map bin of each (m,)."""
+        s0, L, _ = wall_arc_coordinates(self.segments, self.segment_tags, len(self.tag_names))
+        pieces, rows = [], []
+        for k in range(len(L)):
+            if L[k] == 0:
+                continue
+            j = self.segment_tags[k]
+            e = self.s_edges[j]
+            cuts = np.concatenate([[s0[k]], e[(e > s0[k]) & (e < s0[k] + L[k])], [s0[k] + L[k]]])
+            a, d = self.segments[k, 0], self.segments[k, 1] - self.segments[k, 0]
+            t = (cuts - s0[k]) / L[k]
+            pts = a + t[:, None] * d
+            pieces.append(np.stack([pts[:-1], pts[1:]], axis=1))
+            mid = 0.5 * (cuts[1:] + cuts[:-1])
+            rows.append(self.bin_start[j] + np.clip(np.searchsorted(e, mid, side="right") - 1,
+                                                    0, max(len(e) - 2, 0)))
+        if not pieces:
+            return np.zeros((0, 2, 2)), np.zeros(0, np.int64)
+        return np.concatenate(pieces), np.concatenate(rows)
+
+    def tag_start(self, j: int) -> np.ndarray:
+        """Point (m) where the wall coordinate of tag j is zero."""
+        k = np.nonzero(self.segment_tags == j)[0]
+        return self.segments[k[0], 0] if len(k) else np.array([np.nan, np.nan])
 
     @classmethod
     def empty(cls, segments, tags, tag_names, t_end: float, bin_length: float,
@@ -62,6 +90,9 @@ class DepositionMap:
               density: float = 1120.0,
               size_edges=DEFAULT_SIZE_EDGES, n_time: int = 10) -> "DepositionMap":
         """An empty map over the walls ``segments`` (n_seg, 2, 2) with ``tags`` (n_seg,).
+
+        Give the walls in the order whose arc length the deposits' wall coordinates use (for
+        tracker events: ``Tracker.wall_segments`` / ``Tracker.wall_tags``).
 
         ``span`` (m) is the depth of a planar scene. ``gap_at(points) -> gaps`` (m) gives the
         local clearance at bin centres, for the obliteration ratio; without it the gaps are
@@ -104,7 +135,8 @@ class DepositionMap:
         shape = (n_bins, len(size_edges) - 1, n_time)
         return cls(tuple(tag_names), s_edges, np.array(start), area, gaps, centre,
                    np.asarray(size_edges, float), np.linspace(0.0, t_end, n_time + 1),
-                   np.zeros(shape, np.int64), np.zeros(shape), np.zeros(shape), float(density))
+                   np.zeros(shape, np.int64), np.zeros(shape), np.zeros(shape), float(density),
+                   segments, tags)
 
     def add(self, tag, s, diameter, number, time) -> None:
         """Accumulate deposits: arrays of wall tag, wall coordinate s (m), diameter (m),

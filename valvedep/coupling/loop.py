@@ -142,3 +142,31 @@ def _log_rows(events, outcome, e_n, ps, model) -> np.ndarray:
     if last is not None:
         rows["condition"], rows["mode"] = last["condition"], last["mode"]
     return rows
+
+
+def trajectories(tracker, model, injection: Injection, t_end: float, n_frames: int = 200):
+    """Paths of a few parcels (for figures): positions (n_frames + 1, n, 2), NaN once gone.
+
+    The same coupled dynamics as :func:`track` (contacts adjudicated by ``model``), sampled at
+    ``n_frames`` equal intervals; all parcels are born at t = 0.
+    """
+    ps = st.ParticleSet.create(injection.pos, injection.diameter, injection.density,
+                               vel=injection.vel, material=injection.material, time=0.0)
+    out = np.full((n_frames + 1, len(ps), 2), np.nan)
+    out[0] = ps.pos
+    was_active = ps.status == st.ACTIVE
+    for k in range(1, n_frames + 1):
+        t1 = t_end * k / n_frames
+        while True:
+            events = tracker.advance(ps, t1, None)
+            if len(events) == 0:
+                break
+            outcome, e_n, e_t = model(events, ps)
+            tracker.apply_outcomes(ps, events, outcome, e_n, e_t)
+        alive = ps.status == st.ACTIVE
+        out[k, alive] = ps.pos[alive]
+        ended = was_active & ~alive          # the frame of a fate shows where it happened
+        fate = ps.fate_pos[ended]
+        out[k, ended] = np.where(np.isfinite(fate), fate, ps.pos[ended])
+        was_active = alive
+    return out

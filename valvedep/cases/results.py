@@ -1,0 +1,139 @@
+"""Writing a run's results: HDF5, VTU, PNG figures and the summary JSON.
+
+Every file is written under a temporary name in the output folder and renamed when complete,
+so an interrupted run never leaves a truncated file where a complete one is expected.
+
+``results.h5`` layout (SI units; attributes in brackets):
+
+/                [case_toml, case_name, valvedep_version]
+/flow            vertices (nv, 2), elements (ne, 3), elem_p2 (ne, 6), velocity (n_p2, 2),
+                 pressure (nv,)  [leakage_m3_per_s, navier_stokes, density, viscosity]
+/particles       diameter, density, material, status, weight (real particles per parcel),
+                 birth, fate_time, fate_pos (n, 2), fate_tag, deposit_s  [counts as JSON,
+                 status_names, materials]
+/events          one dataset per field of the contact log: time, kind (1 wall, 2 pair), i, j,
+                 x, y, tag, s, vn, vt, angle, d, condition, mode, outcome (1 stick), e_n
+/deposition      size_edges, time_edges, bin_area, bin_gap, bin_centre, thickness and
+                 count/number/volume/mass (n_bins, n_size, n_time); per wall tag a subgroup
+                 <tag>/s_edges with [first_bin, n_bins]
+/risk            [every field of the risk estimate]
+/regime          [numbers and decisions as JSON]
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from .. import __version__
+from ..errors import InputError
+from ..report import _jsonable
+
+
+def _tmp(path: Path) -> Path:
+    return path.with_name(f".{path.name}.{os.getpid()}.tmp{path.suffix}")
+
+
+def write_json_atomic(path: Path, obj) -> None:
+    tmp = _tmp(path)
+    tmp.write_text(json.dumps(_jsonable(obj), indent=2, allow_nan=False) + "\n", encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def prepare_out_dir(out: Path) -> Path:
+    """Create the output folder, or explain in one line why it cannot be used."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"output path {out} exists and is not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / f".valvedep-write-test-{os.getpid()}"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        raise InputError(f"cannot write to output folder {out}: {exc.strerror or exc}") from None
+    return out
+
+
+def write_results(out: Path, case, run: dict) -> None:
+    out = prepare_out_dir(out)
+    _write_h5(out / "results.h5", case, run)
+    tmp = _tmp(out / "flow.vtu")
+    run["flow"].write(tmp)
+    os.replace(tmp, out / "flow.vtu")
+    _write_deposition_vtu(out / "deposition.vtu", run)
+    if case.output.figures:
+        from .figures import deposition_figure, trajectories_figure
+        for name, fn in (("deposition.png", deposition_figure), ("trajectories.png", trajectories_figure)):
+            tmp = _tmp(out / name)
+            fn(run, case, tmp)
+            os.replace(tmp, out / name)
+
+
+def _write_h5(path: Path, case, run: dict) -> None:
+    import h5py
+    from ..particles import state as st
+    tmp = _tmp(path)
+    fa, res, dmap = run["fa"], run["result"], run["map"]
+    ps = res.particles
+    with h5py.File(tmp, "w") as f:
+        f.attrs["case_toml"] = case.source or ""
+        f.attrs["case_name"] = case.name
+        f.attrs["valvedep_version"] = __version__
+        g = f.create_group("flow")
+        for name in ("vertices", "elements", "elem_p2", "velocity", "pressure"):
+            g.create_dataset(name, data=getattr(fa, name), compression="gzip")
+        g.attrs["leakage_m3_per_s"] = run["summary"]["leakage_m3_per_s"]
+        g.attrs["navier_stokes"] = bool(run["summary"]["navier_stokes"])
+        g.attrs["density"], g.attrs["viscosity"] = fa.density, fa.viscosity
+        g = f.create_group("particles")
+        for name in ("diameter", "density", "material", "status", "birth", "fate_time",
+                     "fate_pos", "fate_tag"):
+            g.create_dataset(name, data=getattr(ps, name))
+        g.create_dataset("weight", data=res.weight)
+        g.create_dataset("deposit_s", data=res.deposit_s)
+        g.attrs["counts"] = json.dumps(ps.counts())
+        g.attrs["status_names"] = json.dumps(list(st.STATUS_NAMES))
+        g.attrs["materials"] = json.dumps(list(run["materials"]))
+        g = f.create_group("events")
+        for name in res.events.dtype.names:
+            g.create_dataset(name, data=np.ascontiguousarray(res.events[name]))
+        g = f.create_group("deposition")
+        for name in ("size_edges", "time_edges", "bin_area", "bin_gap", "bin_centre"):
+            g.create_dataset(name, data=getattr(dmap, name))
+        g.create_dataset("thickness", data=run["thickness"])
+        for name in ("count", "number", "volume"):
+            g.create_dataset(name, data=getattr(dmap, name), compression="gzip")
+        g.create_dataset("mass", data=dmap.mass, compression="gzip")
+        for j, tag in enumerate(dmap.tag_names):
+            t = g.create_group(tag)
+            t.create_dataset("s_edges", data=dmap.s_edges[j])
+            t.attrs["first_bin"] = int(dmap.bin_start[j])
+            t.attrs["n_bins"] = int(dmap.bin_start[j + 1] - dmap.bin_start[j])
+        g = f.create_group("risk")
+        for k, v in run["risk"].to_dict().items():
+            g.attrs[k] = v
+        g = f.create_group("regime")
+        g.attrs["numbers"] = json.dumps(_jsonable(run["regime"].numbers))
+        g.attrs["decisions"] = json.dumps({k: list(v) for k, v in run["regime"].decisions.items()})
+    os.replace(tmp, path)
+
+
+def _write_deposition_vtu(path: Path, run: dict) -> None:
+    """Wall segments as VTK lines with the deposit thickness and volume of their map bin."""
+    import meshio
+    dmap = run["map"]
+    pieces, rows = dmap.bin_pieces()
+    n = len(rows)
+    pts = np.column_stack([pieces.reshape(-1, 2), np.zeros(2 * n)])
+    cells = [("line", np.arange(2 * n).reshape(-1, 2))]
+    vol = dmap.volume.sum(axis=(1, 2))
+    mesh = meshio.Mesh(pts, cells, cell_data={
+        "thickness": [run["thickness"][rows]], "deposited_volume": [vol[rows]],
+        "bin": [rows.astype(np.int32)]})
+    tmp = _tmp(path)
+    mesh.write(tmp, file_format="vtu")
+    os.replace(tmp, path)

@@ -1,0 +1,445 @@
+"""``run_case``: one valve case end to end — scene, flow, injection, tracking, deposits, risk.
+
+The driver reads like the algorithm; each step is a call into a room:
+
+1. scene (``geometry``) and fuel state (``flow.fuel``), 2. dimensionless numbers and what they
+leave out (``coupling.regimes``), 3. the flow (``flow.solve``, cached on disk by a hash of
+geometry, drive and fuel state), 4. parcels at the inlet (``particles.distributions`` /
+``particles.debris``, ``coupling.injection``), 5. the coupled loop (``coupling.loop`` with the
+``coupling.adjudicate`` contact model), 6. deposition map and risk (``coupling.deposition``,
+``coupling.risk``), 7. optional deposit-feedback epochs, 8. results (``cases.results``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .. import __version__
+from ..errors import CaseError
+from ..particles.materials import get_material
+from .colloid import ColloidGeneration
+from .schema import AUTO, Case, with_overrides
+
+FIELD_CACHE_ENV = "VALVEDEP_CACHE"
+
+
+class Progress:
+    """Stage and fraction reports: a tqdm bar on a terminal, plain lines otherwise (stderr)."""
+
+    def __init__(self, enabled: bool = True):
+        import sys
+        self.enabled = enabled
+        self.tty = sys.stderr.isatty()
+        self._bar = None
+        self._last = -1
+
+    def stage(self, name: str) -> None:
+        if not self.enabled:
+            return
+        self.close()
+        import sys
+        print(f"valvedep: {name}", file=sys.stderr, flush=True)
+
+    def fraction(self, label: str, f: float) -> None:
+        if not self.enabled:
+            return
+        import sys
+        if self.tty:
+            if self._bar is None:
+                from tqdm import tqdm
+                self._bar = tqdm(total=100, desc=label, file=sys.stderr, leave=False)
+            self._bar.n = int(100 * f)
+            self._bar.refresh()
+        elif int(10 * f) > self._last:
+            self._last = int(10 * f)
+            print(f"valvedep: {label} {100 * f:.0f} %", file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
+        self._last = -1
+
+
+# --- steps ------------------------------------------------------------------------------
+def build_domain(case: Case, gap: float | None = None):
+    """The scene of ``case.geometry`` (with an optional narrowed ``gap``)."""
+    from ..geometry import scenes
+    g = case.geometry
+    common = dict(gap=gap or g.gap, land_length=g.land_length, chamber_length=g.chamber_length,
+                  chamber_depth=g.chamber_depth, axisymmetric=g.axisymmetric,
+                  spool_radius=g.spool_radius, spool_velocity=case.drive.spool_velocity,
+                  cells_across_gap=case.numerics.cells_across_gap)
+    if g.scene == "plain_land":
+        return scenes.plain_land(**common)
+    if g.scene == "grooved_land":
+        return scenes.grooved_land(**common, groove_count=g.groove_count,
+                                   groove_width=g.groove_width, groove_depth=g.groove_depth,
+                                   groove_pitch=g.groove_pitch)
+    return scenes.metering_edge(**common, opening=g.opening, port_width=g.port_width,
+                                port_depth=g.port_depth)
+
+
+def fluid_of(case: Case):
+    from ..flow.fuel import fuel
+    return fuel(case.fuel.temperature)
+
+
+def drive_of(case: Case):
+    from ..flow.solver import FlowRateDrive, PressureDrive
+    d = case.drive
+    return FlowRateDrive(d.flow_rate) if d.flow_rate is not None else PressureDrive(d.pressure_drop)
+
+
+def colloid_concentration(case: Case) -> float:
+    """kg/m³: the case's value, or the generation model at the fuel temperature."""
+    c = case.colloid
+    if c.concentration != AUTO:
+        return float(c.concentration)
+    model = ColloidGeneration(c.activation_energy, c.threshold, c.production_at_reference)
+    return float(model.concentration(case.fuel.temperature, c.heating_time))
+
+
+def _cache_dir() -> Path:
+    return Path(os.environ.get(FIELD_CACHE_ENV, Path.home() / ".cache" / "valvedep"))
+
+
+def flow_key(case: Case, gap: float, navier_stokes: bool) -> str:
+    doc = {"geometry": asdict(case.geometry), "gap": gap, "drive": asdict(case.drive),
+           "fuel": asdict(case.fuel), "cells": case.numerics.cells_across_gap,
+           "ns": navier_stokes, "version": __version__}
+    return hashlib.sha256(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()[:20]
+
+
+def solve_flow(case: Case, domain, fluid, navier_stokes: bool, gap: float, use_cache: bool = True):
+    """The flow of the scene, from the on-disk cache when the same state was solved before."""
+    from ..flow.field import FlowField
+    from ..flow.solver import solve
+    from ..flow.taylor_hood import TaylorHoodSpace
+    drive = drive_of(case)
+    key = flow_key(case, gap, navier_stokes)
+    path = _cache_dir() / f"flow-{key}.npz"
+    if use_cache and path.is_file():
+        try:
+            data = np.load(path, allow_pickle=False)
+            space = TaylorHoodSpace(domain.mesh.scaled(1.0 / domain.length_scale),
+                                    axisymmetric=domain.axisymmetric)
+            if data["u"].shape == (space.basis_u.N,):
+                from ..flow.taylor_hood import SolveReport  # noqa: F401 (type of report)
+                report = json.loads(str(data["report"]))
+                return FlowField(domain=domain, fluid=fluid, drive=drive,
+                                 velocity_coefficients=data["u"], pressure_coefficients=data["p"],
+                                 space=space, report=_Report(**report),
+                                 info={"cached": True}), True
+        except (OSError, ValueError, KeyError):
+            pass  # a stale or broken cache entry is solved again
+    flow = solve(domain, fluid, drive, navier_stokes=navier_stokes)
+    if use_cache:
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            r = flow.report
+            report = {"converged": bool(r.converged), "iterations": int(r.iterations),
+                      "navier_stokes": bool(r.navier_stokes), "n_dofs": int(r.n_dofs)}
+            tmp = path.with_name(path.name + f".{os.getpid()}.tmp.npz")
+            np.savez(tmp, u=flow.velocity_coefficients, p=flow.pressure_coefficients,
+                     report=json.dumps(report))
+            os.replace(tmp, path)
+        except OSError:
+            pass  # caching is an optimisation only
+    return flow, False
+
+
+@dataclass
+class _Report:
+    """The part of a solver report that survives the cache."""
+
+    converged: bool
+    iterations: int
+    navier_stokes: bool
+    n_dofs: int
+    residuals: list = field(default_factory=list)
+
+
+def domain_volume(domain) -> float:
+    """Fluid volume of the scene, m³ (planar: area × width; axisymmetric: ∫ 2π r dA)."""
+    v = domain.vertices[domain.triangles]
+    a = 0.5 * np.abs((v[:, 1, 0] - v[:, 0, 0]) * (v[:, 2, 1] - v[:, 0, 1])
+                     - (v[:, 1, 1] - v[:, 0, 1]) * (v[:, 2, 0] - v[:, 0, 0]))
+    if domain.axisymmetric:
+        return float(np.sum(a * 2 * math.pi * v[:, :, 1].mean(axis=1)))
+    return float(a.sum() * domain.width)
+
+
+@dataclass
+class Parcels:
+    diameter: np.ndarray
+    number: np.ndarray
+    density: np.ndarray
+    material: np.ndarray
+
+
+def make_parcels(case: Case, concentration: float, fluid_volume: float, inlet_height: float,
+                 rng: np.random.Generator, n_colloid: int):
+    """Colloid (and debris) parcels for ``fluid_volume`` m³ of fuel entering the scene.
+
+    Colloids larger than 0.9 × the inlet height cannot be placed: their mass fraction is
+    returned as ``excluded_mass_fraction`` (they silt the upstream chamber, outside the scene).
+    """
+    from ..particles.debris import as4059, iso4406
+    from ..particles.distributions import RosinRammler, mass_fraction_in_range, sample_parcels
+    c = case.colloid
+    dist = RosinRammler(c.De, c.n)
+    d_hi = min(c.d_max, 0.9 * inlet_height)
+    if c.d_min >= d_hi:
+        raise CaseError(f"colloid.d_min = {c.d_min:g} m leaves no simulated sizes below "
+                        f"0.9 x the inlet height ({0.9 * inlet_height:g} m)")
+    in_range = mass_fraction_in_range(dist, c.d_min, c.d_max)
+    simulated = mass_fraction_in_range(dist, c.d_min, d_hi)
+    mass = concentration * fluid_volume * simulated
+    rho_c = get_material(c.material).density
+    col = sample_parcels(dist, n_colloid, mass, rho_c, c.d_min, d_hi, rng)
+    parts = [Parcels(col.diameter, col.number, np.full(n_colloid, rho_c), np.zeros(n_colloid, np.int32))]
+    materials = [get_material(c.material).name]
+    if case.debris_on:
+        d = case.debris
+        counts = iso4406(d.iso4406) if d.iso4406 is not None else as4059(d.as4059)
+        hi = min(d.d_max, 0.9 * inlet_height)
+        if d.d_min < hi:
+            deb = counts.sample(d.parcels, fluid_volume, d.d_min, hi, rng)
+            rho_d = get_material(d.material).density
+            parts.append(Parcels(deb.diameter, deb.number, np.full(d.parcels, rho_d),
+                                 np.ones(d.parcels, np.int32)))
+            materials.append(get_material(d.material).name)
+    out = Parcels(*(np.concatenate([getattr(p, f) for p in parts]) for f in
+                    ("diameter", "number", "density", "material")))
+    return out, tuple(materials), {"excluded_mass_fraction": 1.0 - simulated / in_range if in_range > 0 else 0.0,
+                                   "simulated_size_range_m": [c.d_min, d_hi]}
+
+
+def run_case(case: Case, out_dir=None, particles: int | None = None, seed: int | None = None,
+             progress: Progress | None = None, use_cache: bool = True, write: bool = True) -> dict:
+    """Run ``case`` and (``write``) store its results in ``out_dir``; returns the summary."""
+    if particles is not None or seed is not None:
+        case = with_overrides(case, numerics={k: v for k, v in
+                                              (("particles", particles), ("seed", seed)) if v is not None})
+    if case.physics.two_way is True:
+        raise CaseError("physics.two_way = true: two-way momentum coupling is not available yet "
+                        "in this version (the run reports the mass loading that bounds it)")
+    progress = progress or Progress(enabled=False)
+    timings = {}
+    t_start = time.perf_counter()
+    epochs = []
+    gap = case.geometry.gap
+    n_epochs = max(1, case.physics.feedback_epochs + (1 if case.physics.feedback_epochs else 0))
+    for epoch in range(n_epochs):
+        res = _run_once(case, gap, progress, timings, use_cache, epoch)
+        epochs.append(res)
+        if epoch + 1 < n_epochs:
+            rate = res["risk"].max_obliteration_rate_per_h  # fraction of the gap per hour
+            closed = min(0.9, rate * case.physics.epoch_hours)
+            new_gap = gap * (1.0 - closed)
+            if new_gap < 0.1 * case.geometry.gap or closed <= 0:
+                break
+            gap = new_gap
+    final = epochs[-1]
+    final["summary"]["seconds"] = time.perf_counter() - t_start
+    final["summary"]["timings"] = {k: round(v, 3) for k, v in timings.items()}
+    if case.physics.feedback_epochs:
+        final["summary"]["epochs"] = [{"epoch": k, "gap_m": e["gap"],
+                                       "leakage_m3_per_s": e["summary"]["leakage_m3_per_s"],
+                                       "deposition_rate_kg_per_h": e["summary"]["deposition_rate_kg_per_h"]}
+                                      for k, e in enumerate(epochs)]
+    if write:
+        from .results import write_results
+        t0 = time.perf_counter()
+        progress.stage("writing results")
+        out = Path(out_dir) if out_dir is not None else Path(case.output.dir) / case.name
+        write_results(out, case, final)
+        timings["output"] = time.perf_counter() - t0
+        final["summary"]["timings"]["output"] = round(timings["output"], 3)
+        final["summary"]["out_dir"] = str(out)
+        from .results import write_json_atomic
+        write_json_atomic(out / "summary.json", final["summary"])
+    progress.close()
+    return final["summary"]
+
+
+def _run_once(case: Case, gap: float, progress: Progress, timings: dict, use_cache: bool,
+              epoch: int) -> dict:
+    from ..coupling.adjudicate import ContactModel
+    from ..coupling.deposition import DepositionMap
+    from ..coupling.injection import inlet_profile, sample_inlet_positions
+    from ..coupling.loop import Injection, track, trajectories
+    from ..coupling.regimes import decide
+    from ..coupling.risk import CRITICAL_BAND, RiskInputs, assess
+    from ..particles.tracker import Tracker, TrackerOptions
+    rng = np.random.default_rng([case.numerics.seed, epoch])
+    tag = f" (epoch {epoch}, gap {gap * 1e6:.3g} um)" if case.physics.feedback_epochs else ""
+
+    t0 = time.perf_counter()
+    progress.stage("building the scene" + tag)
+    domain = build_domain(case, gap)
+    fluid = fluid_of(case)
+    timings["mesh"] = timings.get("mesh", 0.0) + time.perf_counter() - t0
+
+    concentration = colloid_concentration(case)
+    # a first regime estimate (before the flow) decides Navier–Stokes vs Stokes
+    from ..coupling.regimes import gap_velocity
+    U = gap_velocity(with_overrides(case, geometry={"gap": gap}), fluid.mu)
+    vol = domain_volume(domain)
+
+    t0 = time.perf_counter()
+    pre = decide(with_overrides(case, geometry={"gap": gap}), fluid.rho, fluid.mu, 1120.0,
+                 np.array([2e-6]), np.array([1.0]), 1.0, concentration)
+    ns = pre.decisions["navier_stokes"][0]
+    progress.stage(f"solving the flow ({'Navier-Stokes' if ns else 'Stokes'}, "
+                   f"{domain.n_elements} elements){tag}")
+    flow, cached = solve_flow(case, domain, fluid, ns, gap, use_cache)
+    timings["flow"] = timings.get("flow", 0.0) + time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    progress.stage("injecting particles")
+    Q = abs(flow.flow_rate("inlet"))
+    residence = vol / Q if Q > 0 else math.inf
+    if not math.isfinite(residence):
+        raise CaseError("no flow through the scene (pressure_drop = 0 and no spool motion): "
+                        "nothing carries colloid into the clearance")
+    window = residence
+    t_end = case.numerics.transits * residence
+    dt = t_end / 200.0 if case.numerics.dt == AUTO else float(case.numerics.dt)
+    profile = inlet_profile(domain, lambda p: flow.evaluate(p)[0])
+    fluid_volume = Q * window
+    parcels, materials, inj_info = make_parcels(case, concentration, fluid_volume,
+                                                profile.length, rng, case.numerics.particles)
+    reg = decide(with_overrides(case, geometry={"gap": gap}), fluid.rho, fluid.mu,
+                 float(parcels.density[0]), parcels.diameter, parcels.number, fluid_volume,
+                 concentration)
+    reg.decisions["navier_stokes"] = pre.decisions["navier_stokes"]
+    for line in reg.lines():
+        progress.stage(line)
+    pos = sample_inlet_positions(profile, 0.5 * parcels.diameter, rng)
+    vel = flow.evaluate(pos)[0]
+    births = rng.uniform(0.0, window, len(pos))
+    inj = Injection(pos, vel, parcels.diameter, parcels.density, parcels.material,
+                    parcels.number, births)
+    fa = flow.arrays
+    ph = case.physics
+    options = TrackerOptions(gravity=None, added_mass=reg.decisions["added_mass"][0],
+                             pressure_gradient="material" if reg.decisions["added_mass"][0] else "off",
+                             saffman_lift=reg.decisions["lift"][0], wall_drag=ph.wall_corrections,
+                             pair_contacts=reg.decisions["particle_contacts"][0])
+    if not ph.gravity:
+        options = TrackerOptions(**{**asdict(options), "gravity": (0.0, 0.0)})
+    tracker = Tracker(fa, options, max_diameter=4.0 * float(parcels.diameter.max()))
+    wall_materials = tuple(ph.wall_material for _ in fa.tag_names)
+    model = ContactModel(materials, wall_materials, viscosity=fluid.mu, calibration=ph.calibration,
+                         wet=ph.wet_collisions, friction=ph.friction)
+    timings["injection"] = timings.get("injection", 0.0) + time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    progress.stage(f"tracking {len(pos)} parcels over {t_end * 1e3:.3g} ms")
+    result = track(tracker, model, inj, t_end=t_end, dt=dt, n_windows=20, window_end=window,
+                   progress=lambda f, ps: progress.fraction("tracking", f))
+    progress.close()
+    timings["tracking"] = timings.get("tracking", 0.0) + time.perf_counter() - t0
+
+    # deposition map and risk
+    ps = result.particles
+    from ..particles import state as st
+    dep = ps.status == st.DEPOSITED
+    gaps_at = _gap_function(tracker)
+    dmap = DepositionMap.empty(tracker.wall_segments, tracker.wall_tags, fa.tag_names, t_end=t_end,
+                               bin_length=max(gap, case.geometry.land_length / 100.0),
+                               axisymmetric=fa.axisymmetric, span=domain.width,
+                               gap_at=gaps_at, density=float(parcels.density[0]))
+    colloid = ps.material == 0
+    sel = dep & colloid & (result.deposit_tag >= 0)
+    dmap.add(result.deposit_tag[sel], result.deposit_s[sel], ps.diameter[sel],
+             result.weight[sel], ps.fate_time[sel])
+    thickness = dmap.thickness(case.output.packing_fraction)
+    lo, hi = CRITICAL_BAND
+    band = colloid & (ps.diameter >= lo * gap) & (ps.diameter <= hi * gap)
+    band_n = float(result.weight[band].sum())
+    band_d = float(np.average(ps.diameter[band], weights=result.weight[band])) if band_n > 0 else 0.0
+    blocked = ps.status == st.BLOCKED
+    perimeter = domain.width if not domain.axisymmetric else 2 * math.pi * (case.geometry.spool_radius)
+    gum = get_material(case.colloid.material)
+    risk = assess(RiskInputs(window=window, horizon=case.output.horizon_h * 3600.0,
+                             critical_fraction=case.output.critical_fraction, nominal_gap=gap,
+                             perimeter=perimeter, driving_force=case.output.spool_force,
+                             surface_energy=gum.surface_energy or 0.0),
+                  dmap.bin_centre[:, 0], np.repeat(np.arange(len(fa.tag_names)), np.diff(dmap.bin_start)),
+                  thickness, dmap.bin_gap, ps.diameter[sel], result.weight[sel], band_n,
+                  float(result.weight[blocked].sum()), band_d)
+
+    counts = ps.counts()
+    mass = result.weight * ps.mass
+    deposited_mass = float(mass[dep].sum())
+    summary = {
+        "case": case.name, "epoch": epoch, "gap_m": gap,
+        "injected": len(ps), "deposited": counts["DEPOSITED"], "agglomerated": counts["AGGLOMERATED"],
+        "blocked": counts["BLOCKED"], "escaped": counts["ESCAPED"], "active": counts["ACTIVE"],
+        "error": counts["ERROR"],
+        "injected_mass_kg": float(result.injected_mass),
+        "deposited_mass_kg": deposited_mass,
+        "escaped_mass_kg": float(mass[ps.status == st.ESCAPED].sum()),
+        "blocked_mass_kg": float(mass[blocked].sum()),
+        "active_mass_kg": float(mass[ps.status == st.ACTIVE].sum()),
+        "deposition_rate_kg_per_h": deposited_mass / window * 3600.0,
+        "risk_index": risk.risk_index, "time_to_stick_h": risk.time_to_stick_h,
+        "risk": risk.to_dict(),
+        "leakage_m3_per_s": abs(flow.leakage_flow_rate()),
+        "concentration_kg_per_m3": concentration,
+        "temperature_K": case.fuel.temperature,
+        "simulated_time_s": t_end, "injection_window_s": window,
+        "flow_cached": cached, "navier_stokes": ns,
+        "contacts": dict(result.stats),
+        "regime": {"numbers": reg.numbers, "decisions": {k: {"on": v[0], "why": v[1]}
+                                                         for k, v in reg.decisions.items()}},
+        **inj_info,
+    }
+    traj = None
+    if case.output.figures:
+        pick = _pick_for_figure(parcels.diameter, rng)
+        sub = Injection(pos[pick], vel[pick], parcels.diameter[pick], parcels.density[pick],
+                        parcels.material[pick], parcels.number[pick], np.zeros(len(pick)))
+        traj_model = ContactModel(materials, wall_materials, viscosity=fluid.mu,
+                                  calibration=ph.calibration, wet=ph.wet_collisions, friction=ph.friction)
+        traj = (trajectories(tracker, traj_model, sub, t_end, n_frames=300), parcels.diameter[pick])
+    return {"summary": summary, "flow": flow, "domain": domain, "fa": fa, "result": result,
+            "map": dmap, "thickness": thickness, "risk": risk, "regime": reg, "gap": gap,
+            "trajectories": traj, "materials": materials}
+
+
+def _gap_function(tracker):
+    """Local gap at points from the tracker's per-vertex gaps (nearest vertex), m."""
+    from scipy.spatial import cKDTree
+    verts = tracker.field.vertices
+    gaps = np.asarray(tracker.gaps, float)
+    tree = cKDTree(verts)
+
+    def gap_at(points):
+        points = np.asarray(points, float)
+        out = np.full(len(points), np.inf)
+        ok = np.all(np.isfinite(points), axis=1)
+        if ok.any():
+            _, k = tree.query(points[ok])
+            g = gaps[k]
+            out[ok] = np.where(g >= 1e299, np.inf, g)
+        return out
+    return gap_at
+
+
+def _pick_for_figure(d: np.ndarray, rng, n: int = 24) -> np.ndarray:
+    """Parcels spread over the size range (log-spaced quantiles) for the trajectory figure."""
+    order = np.argsort(d)
+    idx = np.unique(np.linspace(0, len(d) - 1, min(n, len(d))).astype(int))
+    return order[idx]
