@@ -1,1 +1,15 @@
-"""Parametric spool-valve clearance scenes, meshed for scikit-fem, with tagged walls."""
+"""Parametric spool-valve clearance scenes, meshed for scikit-fem, with tagged walls.
+
+>>> from valvedep.geometry import plain_land
+>>> domain = plain_land(gap=3e-6, land_length=1e-3)
+>>> sorted(domain.boundaries)
+['inlet', 'outlet', 'sleeve', 'spool']
+"""
+
+from .domain import OPEN_TAGS, WALL_TAGS, Domain
+from .scenes import (MIN_CELLS_ACROSS_GAP, SCENES, GroovedLand, LandParams, MeteringEdge,
+                     PlainLand, grooved_land, metering_edge, plain_land)
+
+__all__ = ["Domain", "WALL_TAGS", "OPEN_TAGS", "MIN_CELLS_ACROSS_GAP", "SCENES", "LandParams",
+           "PlainLand", "GroovedLand", "MeteringEdge", "plain_land", "grooved_land",
+           "metering_edge"]

@@ -15,6 +15,11 @@ from ...report import Report
 
 REGISTRY: dict[str, str] = {
     "paper": "valvedep.cases.verification.paper:verify_paper",
+    "poiseuille": "valvedep.cases.verification.flow:verify_poiseuille",
+    "couette-poiseuille": "valvedep.cases.verification.flow:verify_couette_poiseuille",
+    "convergence": "valvedep.cases.verification.flow:verify_convergence",
+    "schaefer-turek": "valvedep.cases.verification.flow:verify_schaefer_turek",
+    "leakage": "valvedep.cases.verification.flow:verify_leakage",
 }
 
 

@@ -1,0 +1,120 @@
+"""Solve the fuel flow through a clearance scene: drives, scaling, boundary conditions.
+
+:func:`solve` sets the boundary conditions of a :class:`valvedep.geometry.Domain` — no slip
+on every wall tag with the wall's velocity (the spool's axial velocity on ``spool`` and
+``groove``: a quasi-steady Couette component), an imposed pressure on ``inlet`` and
+``outlet`` (pressure drive) or an imposed inlet flow rate (flow-rate drive: the inlet
+pressure becomes a Lagrange multiplier) — and calls
+:func:`valvedep.flow.taylor_hood.solve_steady`.
+
+Scaling. The gap is micrometres and the pressures megapascals; assembled in SI the
+saddle-point matrix would mix entries 10¹² apart. The problem is solved in units of the gap
+``ℓ``: ``x̂ = x/ℓ``, viscosity 1, velocity in m/s, ``p̂ = p ℓ/μ``, and density
+``ρ̂ = ρ ℓ/μ`` (so that ``ρ̂ |u| = ρ |u| ℓ / μ`` is the local Reynolds number), i.e.
+
+.. math:: \\hat\\rho (u\\cdot\\hat\\nabla)u - \\hat\\Delta u + \\hat\\nabla \\hat p = 0 .
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..errors import InputError
+from .field import FlowField
+from .taylor_hood import BoundaryData, TaylorHoodSpace, solve_steady
+
+
+@dataclass(frozen=True)
+class PressureDrive:
+    """Drive by a pressure difference ``delta_p`` (Pa) from ``inlet`` to every ``outlet``.
+
+    The outlet pressure is ``outlet_pressure`` (Pa, default 0), the inlet pressure
+    ``outlet_pressure + delta_p``; both enter as the pseudo-traction ``-p n``.
+    """
+
+    delta_p: float
+    outlet_pressure: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("delta_p", "outlet_pressure"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and abs(v) <= 1e9):
+                raise InputError(f"PressureDrive.{name} = {v!r} Pa must be finite, |value| ≤ 1 GPa")
+
+
+@dataclass(frozen=True)
+class FlowRateDrive:
+    """Drive by a volume flow rate ``flow_rate`` (m³/s) entering at ``inlet``.
+
+    For a planar scene the flow rate is through the strip of the domain's ``width``; in an
+    axisymmetric scene through the full annulus. Outlet pressure ``outlet_pressure`` (Pa).
+    """
+
+    flow_rate: float
+    outlet_pressure: float = 0.0
+
+    def __post_init__(self) -> None:
+        v = self.flow_rate
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and abs(v) <= 1.0):
+            raise InputError(f"FlowRateDrive.flow_rate = {v!r} m³/s must be finite, "
+                             "|value| ≤ 1 m³/s")
+
+
+def solve(domain, fluid, drive, *, navier_stokes: bool = True, linear_solver: str = "auto",
+          rtol: float = 1e-10, max_iter: int = 25) -> FlowField:
+    """Steady flow of ``fluid`` through ``domain`` under ``drive``.
+
+    Parameters
+    ----------
+    domain : valvedep.geometry.Domain
+    fluid : valvedep.flow.fuel.Fluid
+        E.g. ``fuel(393.15)``.
+    drive : PressureDrive or FlowRateDrive
+    navier_stokes : bool
+        Steady Navier–Stokes (Newton, Reynolds continuation if needed); False: Stokes.
+    linear_solver : str
+        ``auto`` (PARDISO if installed, else SuperLU with MMD ordering), ``pardiso``,
+        ``superlu`` or ``spsolve``.
+    rtol : float
+        Relative residual tolerance of Newton's method.
+
+    Returns
+    -------
+    FlowField
+
+    Raises
+    ------
+    SolverError
+        When the nonlinear solve does not converge (with the last residual).
+    """
+    if not isinstance(drive, (PressureDrive, FlowRateDrive)):
+        raise InputError(f"drive must be a PressureDrive or FlowRateDrive, got {drive!r}")
+    ell = domain.length_scale
+    mu = fluid.mu
+    mesh_hat = domain.mesh.scaled(1.0 / ell)
+    space = TaylorHoodSpace(mesh_hat, axisymmetric=domain.axisymmetric)
+    b = domain.boundaries
+    walls = [(b[t], domain.wall_velocities.get(t, (0.0, 0.0))) for t in domain.tag_names]
+    scale_p = ell / mu
+    if isinstance(drive, PressureDrive):
+        pressure = [(b["inlet"], (drive.outlet_pressure + drive.delta_p) * scale_p),
+                    (b["outlet"], drive.outlet_pressure * scale_p)]
+        flux = None
+    else:
+        if domain.axisymmetric:
+            target = -drive.flow_rate / (2.0 * math.pi * ell ** 2)
+        else:
+            target = -drive.flow_rate / (domain.width * ell)
+        pressure = [(b["outlet"], drive.outlet_pressure * scale_p)]
+        flux = (b["inlet"], target)
+    bc = BoundaryData(dirichlet=walls, pressure=pressure, flux=flux, backflow=[b["outlet"]])
+    u, p_hat, lam, report = solve_steady(
+        space, bc, mu=1.0, rho=fluid.rho * ell / mu, navier_stokes=navier_stokes,
+        linear_solver=linear_solver, rtol=rtol, max_iter=max_iter)
+    info = {}
+    if isinstance(drive, FlowRateDrive):
+        info["inlet_pressure"] = lam / scale_p
+    return FlowField(domain=domain, fluid=fluid, drive=drive, velocity_coefficients=u,
+                     pressure_coefficients=p_hat / scale_p, space=space, report=report,
+                     info=info)
