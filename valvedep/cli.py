@@ -28,9 +28,43 @@ class _UsageError(Exception):
 
 
 def _cmd_run(args) -> int:
-    raise InputError("'valvedep run' (the coupled flow-particle-deposition run) is not "
-                     "available yet in this version; see README 'Status'. Available now: "
-                     "criterion, calibrate, verify")
+    import json
+    from .cases.library import resolve_case
+    from .cases.runner import Progress, run_case
+    from .report import _jsonable
+    case = resolve_case(args.case)
+    out = args.out if args.out is not None else None
+    if out is not None:
+        from .cases.results import prepare_out_dir
+        prepare_out_dir(out)   # a bad --out fails before any work
+    summary = run_case(case, out_dir=out, particles=args.particles, seed=args.seed,
+                       progress=Progress(enabled=not args.quiet))
+    print(f"case {summary['case']}: {summary['injected']} parcels injected, "
+          f"{summary['deposited']} deposited, {summary['escaped']} escaped, "
+          f"{summary['blocked']} blocked, {summary['agglomerated']} agglomerated, "
+          f"{summary['active']} in flight, {summary['error']} in error")
+    print(f"deposition rate {summary['deposition_rate_kg_per_h']:.4g} kg/h, leakage "
+          f"{summary['leakage_m3_per_s'] * 6e7:.4g} mL/min, risk index {summary['risk_index']:.3g}, "
+          f"time to stick {summary['time_to_stick_h']:.4g} h  ({summary['seconds']:.1f} s)")
+    print(f"results in {summary['out_dir']}")
+    if args.json:
+        print(json.dumps(_jsonable(summary), allow_nan=False))
+    return 0
+
+
+def _cmd_cases(args) -> int:
+    from .cases.library import bundled_cases, copy_case, describe
+    if args.keys:
+        from .cases.schema import key_table
+        for key, default, rng, doc in key_table():
+            print(f"{key:34s} {default:14s} {rng:36s} {doc}")
+        return 0
+    if args.copy:
+        print(f"wrote {copy_case(args.copy, args.out)}")
+        return 0
+    for name, path in bundled_cases().items():
+        print(f"{name:16s} {describe(path)}")
+    return 0
 
 
 def _cmd_criterion(args) -> int:
@@ -68,6 +102,26 @@ def _cmd_verify(args) -> int:
     return 0
 
 
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be positive")
+    return value
+
+
+def _nonnegative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be >= 0")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="valvedep", description=__doc__.splitlines()[0])
     from . import __version__
@@ -76,8 +130,19 @@ def build_parser() -> argparse.ArgumentParser:
     sub.required = True
 
     p = sub.add_parser("run", help="run a valve case end to end (default: the bundled case)")
-    p.add_argument("case", nargs="?", help="case file or bundled case name")
+    p.add_argument("case", nargs="?", help="case file or bundled case name (default servo-land)")
+    p.add_argument("--out", default=None, help="output folder (default ./valvedep-out/CASE)")
+    p.add_argument("--particles", type=_positive_int, default=None, help="colloid parcels")
+    p.add_argument("--seed", type=_nonnegative_int, default=None, help="random seed")
+    p.add_argument("--json", action="store_true", help="print the summary JSON as the last line")
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("cases", help="list the bundled cases, copy one out, or list every key")
+    p.add_argument("--copy", metavar="NAME", help="copy bundled case NAME to --out (or ./NAME.toml)")
+    p.add_argument("--out", default=None, help="destination file or folder for --copy")
+    p.add_argument("--keys", action="store_true", help="every case key with default and range")
+    p.set_defaults(func=_cmd_cases)
 
     p = sub.add_parser("criterion", help="adhesion criterion of one particle-target pair")
     p.add_argument("--particle", required=True, metavar="MATERIAL:DIAMETER",

@@ -413,7 +413,7 @@ def _run_once(case: Case, gap: float, progress: Progress, timings: dict, use_cac
                         parcels.material[pick], parcels.number[pick], np.zeros(len(pick)))
         traj_model = ContactModel(materials, wall_materials, viscosity=fluid.mu,
                                   calibration=ph.calibration, wet=ph.wet_collisions, friction=ph.friction)
-        traj = (trajectories(tracker, traj_model, sub, t_end, n_frames=300), parcels.diameter[pick])
+        traj = (trajectories(tracker, traj_model, sub, t_end, n_frames=150), parcels.diameter[pick])
     return {"summary": summary, "flow": flow, "domain": domain, "fa": fa, "result": result,
             "map": dmap, "thickness": thickness, "risk": risk, "regime": reg, "gap": gap,
             "trajectories": traj, "materials": materials}

@@ -238,8 +238,34 @@ def _cross_checks(case: Case) -> None:
     if g.gap >= g.chamber_depth:
         raise CaseError(f"geometry.gap = {g.gap:g} m must be smaller than geometry.chamber_depth "
                         f"= {g.chamber_depth:g} m")
-    if case.drive.flow_rate is None and case.drive.pressure_drop == 0 and case.drive.spool_velocity == 0:
-        pass  # zero flow: pure settling is a valid scene
+    _check_materials(case)
+
+
+def _check_materials(case: Case) -> None:
+    """Materials and the calibration pairs the run will need, before any work is done."""
+    from ..errors import ValvedepError
+    from ..particles.calibration import load_calibration, pair_key
+    from ..particles.materials import get_material
+    where = {"colloid.material": case.colloid.material, "physics.wall_material": case.physics.wall_material,
+             "debris.material": case.debris.material}
+    mats = {}
+    for key, name in where.items():
+        try:
+            mats[key] = get_material(name)
+        except ValvedepError as exc:
+            raise CaseError(f"{key}: {exc}") from None
+    if mats["colloid.material"].surface_energy is None:
+        raise CaseError(f"colloid.material = {case.colloid.material!r} is not an adhesive (gum) "
+                        f"material: it has no surface energy")
+    try:
+        cal = load_calibration(case.physics.calibration)
+        gum, wall = mats["colloid.material"].name, mats["physics.wall_material"].name
+        cal.psi(pair_key(gum, wall, True))
+        cal.psi(pair_key(gum, gum, False))
+        if case.debris_on:
+            cal.psi(pair_key(gum, mats["debris.material"].name, False))
+    except ValvedepError as exc:
+        raise CaseError(f"physics.calibration: {exc}") from None
 
 
 def load_case(path) -> Case:

@@ -1,0 +1,126 @@
+"""The coupled run end to end on a tiny scene: conservation, walls, determinism, trends."""
+
+import json
+
+import h5py
+import numpy as np
+import pytest
+
+from valvedep.cases.runner import run_case
+from valvedep.cases.schema import case_from_dict
+from valvedep.particles import state as st
+
+TINY = {
+    "name": "tiny",
+    "geometry": {"gap": "3 um", "land_length": "0.3 mm", "chamber_length": "0.1 mm",
+                 "chamber_depth": "40 um"},
+    "drive": {"pressure_drop": "2 MPa"},
+    "fuel": {"temperature": "120 C"},
+    "colloid": {"concentration": "5 mg/L", "d_max": "30 um"},
+    "physics": {"navier_stokes": False},
+    "numerics": {"particles": 300, "seed": 7},
+    "output": {"figures": False},
+}
+
+
+def tiny(**sections):
+    doc = {k: dict(v) if isinstance(v, dict) else v for k, v in TINY.items()}
+    for k, v in sections.items():
+        doc.setdefault(k, {}).update(v)
+    return case_from_dict(doc)
+
+
+@pytest.fixture(autouse=True)
+def _private_cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("VALVEDEP_CACHE", str(tmp_path / "cache"))
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    import os
+    os.environ["VALVEDEP_CACHE"] = str(tmp_path_factory.mktemp("cache"))
+    out = tmp_path_factory.mktemp("run")
+    summary = run_case(tiny(), out_dir=out)
+    return summary, out
+
+
+def test_mass_balance_to_the_particle(tiny_run):
+    s, out = tiny_run
+    counts = [s[k] for k in ("deposited", "agglomerated", "blocked", "escaped", "active", "error")]
+    assert sum(counts) == s["injected"] == 300
+    parts = sum(s[f"{k}_mass_kg"] for k in ("deposited", "escaped", "blocked", "active"))
+    assert parts == pytest.approx(s["injected_mass_kg"], rel=1e-12)
+    assert s["deposited"] > 0 and s["escaped"] > 0
+    with h5py.File(out / "results.h5") as f:
+        status = f["particles/status"][:]
+        assert np.bincount(status, minlength=6).sum() == s["injected"]
+        assert json.loads(f["particles"].attrs["counts"])["DEPOSITED"] == s["deposited"]
+        assert len(f["events/time"]) >= s["deposited"]
+
+
+def test_deposits_lie_on_the_walls(tiny_run):
+    _, out = tiny_run
+    with h5py.File(out / "results.h5") as f:
+        status = f["particles/status"][:]
+        pos = f["particles/fate_pos"][:][status == st.DEPOSITED]
+        verts = f["flow/vertices"][:]
+    from valvedep.cases.runner import build_domain
+    segs = build_domain(tiny()).wall_segments
+    a, b = segs[:, 0], segs[:, 1]
+    d = b - a
+    t = np.clip(np.einsum("mk,nmk->nm", d, pos[:, None, :] - a[None]) / np.einsum("mk,mk->m", d, d), 0, 1)
+    dist = np.linalg.norm(pos[:, None, :] - (a[None] + t[..., None] * d[None]), axis=2).min(axis=1)
+    scale = np.ptp(verts, axis=0).max()
+    assert np.all(dist <= 1e-9 * scale)
+
+
+def test_outputs_are_complete_and_no_temporary_file_is_left(tiny_run):
+    _, out = tiny_run
+    names = {p.name for p in out.iterdir()}
+    assert {"results.h5", "flow.vtu", "deposition.vtu", "summary.json"} <= names
+    assert not [n for n in names if ".tmp" in n]
+    import meshio
+    assert len(meshio.read(out / "deposition.vtu").cells[0].data) > 0
+    summary = json.loads((out / "summary.json").read_text())
+    for key in ("case", "injected", "deposited", "agglomerated", "blocked", "escaped", "active",
+                "error", "deposited_mass_kg", "deposition_rate_kg_per_h", "risk_index",
+                "time_to_stick_h", "leakage_m3_per_s", "seconds", "timings"):
+        assert key in summary
+    assert 0.0 <= summary["risk_index"] <= 1.0
+
+
+def test_same_seed_gives_bit_identical_results(tiny_run, tmp_path):
+    s1, out1 = tiny_run
+    s2 = run_case(tiny(), out_dir=tmp_path / "again")
+    drop = {"seconds", "timings", "out_dir", "flow_cached"}
+    assert {k: v for k, v in s1.items() if k not in drop} == {k: v for k, v in s2.items() if k not in drop}
+    with h5py.File(out1 / "results.h5") as a, h5py.File(tmp_path / "again" / "results.h5") as b:
+        for name in ("particles/fate_pos", "particles/weight", "events/time", "deposition/volume"):
+            assert np.array_equal(a[name][:], b[name][:], equal_nan=True), name
+
+
+def test_deposition_grows_with_concentration(tmp_path):
+    """Independent seeds: the deposited mass rises with the colloid concentration."""
+    masses = []
+    for k, c in enumerate(("1 mg/L", "4 mg/L", "16 mg/L")):
+        s = run_case(tiny(colloid={"concentration": c}, numerics={"seed": 100 + k}),
+                     out_dir=tmp_path / str(k), write=False)
+        masses.append(s["deposited_mass_kg"])
+    assert masses[0] < masses[1] < masses[2]
+    ratio = masses[2] / masses[0]
+    assert 8 < ratio < 32     # 16x up to Monte Carlo scatter of 300 parcels
+
+
+def test_regression_against_the_stored_tiny_run(tiny_run):
+    """A stored small HDF5 of this run (tests/data/regression_tiny.h5) guards against silent
+    changes; regenerate it deliberately with the snippet in its 'how' attribute."""
+    from pathlib import Path
+    s, out = tiny_run
+    ref = Path(__file__).parent.parent / "data" / "regression_tiny.h5"
+    with h5py.File(ref) as f, h5py.File(out / "results.h5") as g:
+        for key in ("deposited", "escaped", "blocked", "injected"):
+            assert s[key] == f.attrs[key], key
+        for key in ("deposited_mass_kg", "leakage_m3_per_s", "deposition_rate_kg_per_h"):
+            assert s[key] == pytest.approx(f.attrs[key], rel=1e-6), key
+        np.testing.assert_allclose(g["deposition/volume"][:].sum(axis=(1, 2)), f["volume_per_bin"][:],
+                                   rtol=1e-6, atol=1e-30)

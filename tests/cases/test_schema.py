@@ -1,0 +1,78 @@
+"""The case schema: units, defaults, and errors that name the key."""
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from valvedep import CaseError, ValvedepError
+from valvedep.cases.library import bundled_cases, resolve_case
+from valvedep.cases.schema import Case, case_from_dict, key_table, with_overrides
+
+
+def test_defaults_and_units():
+    c = case_from_dict({"geometry": {"gap": "5 um", "land_length": 0.002},
+                        "fuel": {"temperature": "100 C"}, "drive": {"pressure_drop": "3 MPa"}})
+    assert c.geometry.gap == pytest.approx(5e-6) and c.geometry.land_length == 0.002
+    assert c.fuel.temperature == pytest.approx(373.15) and c.drive.pressure_drop == 3e6
+    assert c.numerics.particles == Case().numerics.particles
+
+
+def test_every_bundled_case_loads():
+    for name in bundled_cases():
+        assert resolve_case(name).name == name
+
+
+def test_every_key_has_one_documented_default():
+    rows = key_table()
+    keys = [r[0] for r in rows]
+    assert len(keys) == len(set(keys)) and all(r[3] for r in rows)
+
+
+@pytest.mark.parametrize("doc, word", [
+    ({"geometry": {"gapp": 1}}, "geometry.gapp"),
+    ({"nonsense": {}}, "[nonsense]"),
+    ({"geometry": {"gap": "-3 um"}}, "geometry.gap"),
+    ({"geometry": {"gap": "3 MPa"}}, "geometry.gap"),
+    ({"geometry": {"gap": "150 um"}}, "chamber_depth"),
+    ({"fuel": {"temperature": "250 C"}}, "fuel.temperature"),
+    ({"numerics": {"particles": 2.5}}, "numerics.particles"),
+    ({"numerics": {"particles": True}}, "numerics.particles"),
+    ({"physics": {"lift": "sometimes"}}, "physics.lift"),
+    ({"colloid": {"d_min": "40 um", "d_max": "30 um"}}, "colloid.d_min"),
+    ({"colloid": {"material": "iron"}}, "colloid.material"),
+    ({"physics": {"wall_material": "wood"}}, "physics.wall_material"),
+    ({"physics": {"calibration": "nope"}}, "physics.calibration"),
+    ({"debris": {"iso4406": "18/16/13", "as4059": 6}}, "alternatives"),
+    ({"colloid": {"concentration": float("nan")}}, "colloid.concentration"),
+    ({"drive": {"pressure_drop": 1e300}}, "drive.pressure_drop"),
+])
+def test_bad_values_name_the_key(doc, word):
+    with pytest.raises(CaseError, match=word.replace("[", r"\[").replace("]", r"\]")):
+        case_from_dict(doc)
+
+
+def test_overrides_are_validated():
+    c = with_overrides(Case(), numerics={"seed": 5})
+    assert c.numerics.seed == 5
+    with pytest.raises(CaseError):
+        with_overrides(Case(), numerics={"seed": -1})
+
+
+_scalar = st.one_of(st.none(), st.booleans(), st.integers(-10**6, 10**6),
+                    st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=12))
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.dictionaries(st.sampled_from(["geometry", "drive", "fuel", "colloid", "numerics",
+                                        "physics", "output", "bogus"]),
+                       st.dictionaries(st.sampled_from(["gap", "land_length", "temperature",
+                                                        "pressure_drop", "particles", "seed",
+                                                        "lift", "concentration", "dir", "x"]),
+                                       _scalar.filter(lambda v: v is not None), max_size=4),
+                       max_size=4))
+def test_loader_either_loads_or_raises_a_valvedep_error(doc):
+    try:
+        case = case_from_dict(doc)
+    except ValvedepError:
+        return
+    assert isinstance(case, Case)
