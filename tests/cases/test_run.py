@@ -124,3 +124,24 @@ def test_regression_against_the_stored_tiny_run(tiny_run):
             assert s[key] == pytest.approx(f.attrs[key], rel=1e-6), key
         np.testing.assert_allclose(g["deposition/volume"][:].sum(axis=(1, 2)), f["volume_per_bin"][:],
                                    rtol=1e-6, atol=1e-30)
+
+
+def test_deposit_feedback_narrows_the_clearance_and_the_leakage():
+    """Feedback epochs: the deposit narrows the gap, the leakage falls as about h³."""
+    c = tiny(physics={"feedback_epochs": 2, "epoch_hours": 0.0005},
+             colloid={"concentration": "1 mg/L"}, numerics={"particles": 150})
+    s = run_case(c, write=False)
+    gaps = [e["gap_m"] for e in s["epochs"]]
+    leak = [e["leakage_m3_per_s"] for e in s["epochs"]]
+    assert len(gaps) == 3 and gaps[0] == pytest.approx(3e-6)
+    assert all(a > b for a, b in zip(gaps, gaps[1:]))
+    assert all(a > b for a, b in zip(leak, leak[1:]))
+    for k in (1, 2):   # Couette-free lubrication leakage scales with the cube of the clearance
+        assert leak[k] / leak[0] == pytest.approx((gaps[k] / gaps[0]) ** 3, rel=0.05)
+
+
+def test_debris_from_a_cleanliness_code_is_injected_and_conserved():
+    s = run_case(tiny(debris={"iso4406": "18/16/13", "parcels": 40}), write=False)
+    assert s["injected"] == 340
+    assert sum(s[k] for k in ("deposited", "agglomerated", "blocked", "escaped", "active",
+                              "error")) == 340
