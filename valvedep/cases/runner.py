@@ -26,6 +26,7 @@ from .. import __version__
 from ..errors import CaseError
 from ..particles.materials import get_material
 from .colloid import ColloidGeneration
+from .scene import build_domain  # noqa: F401  (re-exported: cases.runner.build_domain)
 from .schema import AUTO, Case, with_overrides
 
 FIELD_CACHE_ENV = "VALVEDEP_CACHE"
@@ -70,24 +71,6 @@ class Progress:
 
 
 # --- steps ------------------------------------------------------------------------------
-def build_domain(case: Case, gap: float | None = None):
-    """The scene of ``case.geometry`` (with an optional narrowed ``gap``)."""
-    from ..geometry import scenes
-    g = case.geometry
-    common = dict(gap=gap or g.gap, land_length=g.land_length, chamber_length=g.chamber_length,
-                  chamber_depth=g.chamber_depth, axisymmetric=g.axisymmetric,
-                  spool_radius=g.spool_radius, spool_velocity=case.drive.spool_velocity,
-                  cells_across_gap=case.numerics.cells_across_gap)
-    if g.scene == "plain_land":
-        return scenes.plain_land(**common)
-    if g.scene == "grooved_land":
-        return scenes.grooved_land(**common, groove_count=g.groove_count,
-                                   groove_width=g.groove_width, groove_depth=g.groove_depth,
-                                   groove_pitch=g.groove_pitch)
-    return scenes.metering_edge(**common, opening=g.opening, port_width=g.port_width,
-                                port_depth=g.port_depth)
-
-
 def fluid_of(case: Case):
     from ..flow.fuel import fuel
     return fuel(case.fuel.temperature)
@@ -230,9 +213,6 @@ def run_case(case: Case, out_dir=None, particles: int | None = None, seed: int |
     if particles is not None or seed is not None:
         case = with_overrides(case, numerics={k: v for k, v in
                                               (("particles", particles), ("seed", seed)) if v is not None})
-    if case.physics.two_way is True:
-        raise CaseError("physics.two_way = true: two-way momentum coupling is not available yet "
-                        "in this version (the run reports the mass loading that bounds it)")
     progress = progress or Progress(enabled=False)
     timings = {}
     t_start = time.perf_counter()

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
-from ..errors import CaseError, UnitError
+from ..errors import CaseError, InputError, UnitError
 from ..units import parse_quantity
 
 AUTO = "auto"
@@ -232,6 +232,15 @@ def _cross_checks(case: Case) -> None:
         raise CaseError(f"debris.d_min = {d.d_min:g} m must be below debris.d_max = {d.d_max:g} m")
     if d.iso4406 is not None and d.as4059 is not None:
         raise CaseError("debris.iso4406 and debris.as4059 are alternatives: give one")
+    if d.iso4406 is not None:
+        from ..particles.debris import iso4406
+        try:
+            iso4406(d.iso4406)
+        except InputError as exc:
+            raise CaseError(f"debris.iso4406: {exc}") from None
+    if case.physics.two_way is True:
+        raise CaseError("physics.two_way = true: two-way momentum coupling is not available yet "
+                        "in this version (the run reports the mass loading that bounds it)")
     if c.d_min >= g.chamber_depth:
         raise CaseError(f"colloid.d_min = {c.d_min:g} m: every colloid would be larger than the "
                         f"chamber (geometry.chamber_depth = {g.chamber_depth:g} m)")
@@ -239,6 +248,8 @@ def _cross_checks(case: Case) -> None:
         raise CaseError(f"geometry.gap = {g.gap:g} m must be smaller than geometry.chamber_depth "
                         f"= {g.chamber_depth:g} m")
     _check_materials(case)
+    from .scene import scene_params
+    scene_params(case)    # impossible dimensions fail here, before any work
 
 
 def _check_materials(case: Case) -> None:
