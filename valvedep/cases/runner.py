@@ -326,7 +326,7 @@ def _run_once(case: Case, gap: float, progress: Progress, timings: dict, use_cac
 
     t0 = time.perf_counter()
     progress.stage(f"tracking {len(pos)} parcels over {t_end * 1e3:.3g} ms")
-    result = track(tracker, model, inj, t_end=t_end, dt=dt, n_windows=20, window_end=window,
+    result = track(tracker, model, inj, t_end=t_end, dt=dt, n_windows=30,
                    progress=lambda f, ps: progress.fraction("tracking", f))
     progress.close()
     timings["tracking"] = timings.get("tracking", 0.0) + time.perf_counter() - t0

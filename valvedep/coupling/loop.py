@@ -64,24 +64,23 @@ class TrackResult:
 
 
 def track(tracker, model, injection: Injection, t_end: float, dt: float, n_windows: int,
-          window_end: float | None = None, progress=None) -> TrackResult:
-    """Run the coupled loop to ``t_end``; births in [0, window_end] over ``n_windows`` windows.
+          progress=None, sampler=None) -> TrackResult:
+    """Run the coupled loop to ``t_end`` in ``n_windows`` equal windows.
 
-    ``progress(done_fraction, ps)`` is called after every window.
+    Parcels join at the start of the window their birth falls in. ``progress(fraction, ps)``
+    and ``sampler(ps, weight, window_duration)`` (e.g. the two-way drag estimate) are called
+    after every window.
     """
-    window_end = t_end if window_end is None else window_end
-    edges = np.linspace(0.0, window_end, n_windows + 1)
-    edges = np.append(edges, t_end) if t_end > window_end else edges
+    edges = np.linspace(0.0, t_end, n_windows + 1)
     ps = st.ParticleSet.create(np.zeros((0, 2)), diameter=np.zeros(0) + 1.0, density=1.0)
     weight = np.zeros(0)
     dep_s, dep_tag = np.zeros(0), np.zeros(0, np.int64)
     log = []
     injected = 0
     initial_mass = injection.weight * injection.density * np.pi / 6 * injection.diameter**3
-    for w in range(len(edges) - 1):
+    for w in range(n_windows):
         t1 = edges[w + 1]
-        last = w == len(edges) - 2
-        born = (injection.birth < t1) | last
+        born = (injection.birth < t1) | (w == n_windows - 1)
         born &= np.arange(len(injection.birth)) >= injected
         nb = int(born.sum())
         if nb:
@@ -103,6 +102,8 @@ def track(tracker, model, injection: Injection, t_end: float, dt: float, n_windo
             tracker.apply_outcomes(ps, events, outcome, e_n, e_t)
             _book(events, outcome, ps, weight, mass_before, dep_s, dep_tag)
             log.append(_log_rows(events, outcome, e_n, ps, model))
+        if sampler is not None:
+            sampler(ps, weight, t1 - edges[w])
         if progress is not None:
             progress(t1 / t_end, ps)
     events = np.concatenate(log) if log else np.zeros(0, EVENT_LOG_DTYPE)

@@ -1,0 +1,67 @@
+"""Two-way momentum coupling: the particles' drag reaction as a body force on the fuel.
+
+The parcels' drag on the fluid is estimated by time sampling: at the end of every tracking
+window (duration Δt_w) each ACTIVE parcel k, standing for w_k real particles, contributes its
+drag reaction −w_k F_k Δt_w to the element it is in, with
+F_k = 3π μ d_k (u(x_k) − v_k) (1 + 0.15 Re_k^0.687) (Stokes drag with the Schiller–Naumann
+factor; the near-wall corrections, which act within a few radii of a wall, are left out of the
+reaction). The sum over the run is the impulse delivered by the parcels injected in the
+window T_inj; divided by the element volume and T_inj it is the force density f_e (N/m³) of
+steady injection, which the flow solve adds as a body force. The coupled state is reached by
+fixed-point iteration: solve → track → f → solve … until the leakage changes by less than
+``rtol``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+def element_volumes(vertices: np.ndarray, elements: np.ndarray, axisymmetric: bool,
+                    width: float) -> np.ndarray:
+    """(ne,) element volumes, m³: area × width (planar) or 2π r̄ × area (axisymmetric)."""
+    v = vertices[elements]
+    area = 0.5 * np.abs((v[:, 1, 0] - v[:, 0, 0]) * (v[:, 2, 1] - v[:, 0, 1])
+                        - (v[:, 1, 1] - v[:, 0, 1]) * (v[:, 2, 0] - v[:, 0, 0]))
+    if axisymmetric:
+        return area * 2.0 * math.pi * v[:, :, 1].mean(axis=1)
+    return area * width
+
+
+def drag_force(u: np.ndarray, v: np.ndarray, d: np.ndarray, rho_f: float, mu: float) -> np.ndarray:
+    """(n, 2) fluid force on particles of diameter d (m) moving at v in fluid velocity u, N."""
+    slip = u - v
+    re = rho_f * np.linalg.norm(slip, axis=1) * d / mu
+    return (3.0 * math.pi * mu * d * (1.0 + 0.15 * re**0.687))[:, None] * slip
+
+
+@dataclass
+class DragReaction:
+    """Accumulates the time-sampled drag reaction per element (see the module docstring)."""
+
+    n_elements: int
+    impulse: np.ndarray = field(init=False)     # (ne, 2) N·s, on the fluid
+    sampled_time: float = 0.0
+
+    def __post_init__(self):
+        self.impulse = np.zeros((self.n_elements, 2))
+
+    def sample(self, elem, u, v, d, weight, rho_f: float, mu: float, duration: float) -> None:
+        """Add one snapshot of parcels (element, fluid and particle velocity, size, weight)."""
+        ok = (elem >= 0) & np.all(np.isfinite(u), axis=1)
+        F = drag_force(u[ok], v[ok], d[ok], rho_f, mu) * (weight[ok] * duration)[:, None]
+        np.add.at(self.impulse, elem[ok], -F)
+        self.sampled_time += duration
+
+    def force_density(self, volumes: np.ndarray, injection_window: float) -> np.ndarray:
+        """(ne, 2) body force on the fluid, N/m³, under steady injection.
+
+        The impulse sampled over the whole run is what the parcels born in the injection
+        window deliver; per unit time of steady injection it is impulse / T_inj.
+        """
+        if self.sampled_time <= 0 or injection_window <= 0:
+            return np.zeros_like(self.impulse)
+        return self.impulse / (volumes[:, None] * injection_window)
