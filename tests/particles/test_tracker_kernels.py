@@ -188,6 +188,10 @@ def test_drag_factors_vs_numpy_and_literature(rng):
     # Brenner's published values: h/a = 1.1276 -> 9.2518, 1.5431 -> 3.0361, 3.7622 -> 1.4129
     for ha, f in [(1.1276, 9.2518), (1.5431, 3.0361), (3.7622, 1.4129)]:
         assert fo.brenner_normal(ha - 1) == pytest.approx(f, rel=2e-4)
+    # the kernels' table against the series
+    for eps in np.concatenate([10 ** rng.uniform(-1.3, 1.7, 200), [0.05, 0.0500001, 999.0]]):
+        assert fo.brenner_normal_fast(eps) == pytest.approx(fo.brenner_normal(eps), rel=2e-7)
+    assert fo.brenner_normal_fast(0.01) == fo.brenner_normal(0.01)
     # lubrication switch: within 0.1 % of the exact series
     e = fo.BRENNER_LUB_EPS
     assert fo.brenner_normal(e * 0.999999) == pytest.approx(_brenner_ref(e), rel=1e-3)
@@ -224,13 +228,19 @@ def test_first_contact_time_vs_roots(rng):
         w = rng.normal(size=2) * 2
         R = rng.uniform(0.5, 2.0)
         T = rng.uniform(0.1, 3)
-        tau = co.first_contact_time(r0[0], r0[1], w[0], w[1], R, T)
+        vmin = rng.choice([0.0, 0.5])
+        tau = co.first_contact_time(r0[0], r0[1], w[0], w[1], R, T, vmin)
         roots = np.roots([w @ w, 2 * r0 @ w, r0 @ r0 - R * R])
         real = np.sort(roots[np.isreal(roots)].real)
         if r0 @ r0 <= R * R:
-            assert tau == (0.0 if r0 @ w < 0 else -1.0)
+            vn = -(r0 @ w) / np.linalg.norm(r0)
+            assert tau == (0.0 if vn > vmin else -1.0)
         elif r0 @ w < 0 and len(real) and 0 <= real[0] <= T:
-            assert tau == pytest.approx(real[0], rel=1e-9, abs=1e-12)
+            rc = r0 + w * real[0]
+            if -(rc @ w) / R > vmin:
+                assert tau == pytest.approx(real[0], rel=1e-9, abs=1e-12)
+            else:
+                assert tau == -1.0
         else:
             assert tau == -1.0
 

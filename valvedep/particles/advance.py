@@ -45,7 +45,7 @@ from numba import njit, prange
 
 from . import state as st
 from .forces import (P_AXI, P_CFL, P_GAP_CHECK, P_GAP_MIN, P_MAX_SUB, P_MU, P_ORDER, P_PG,
-                     P_RHO_F, P_V_SLIDE, relaxation, target_velocity)
+                     P_RHO_F, P_V_SLIDE, P_WALL, P_WALL_RANGE, relaxation, target_velocity)
 from .integrate import relax_2d
 from .interpolate import p1_gradient, p1_value, p2_laplacian, p2_velocity
 from .locate import barycentric, grid_cell, locate
@@ -109,7 +109,7 @@ def local_gap(x, y, e, vx, vy, r, origin, inv, neighbors, elements, grid, gstart
 def advance_one(i, t_end, pos, vel, diam, rho, status, reason, elem, clock, fate_time,
                 fate_pos, fate_tag, ev_kind, ev_other, origin, inv, size, neighbors,
                 elements, elem_p2, velocity, pressure, grid, gstart, gitems, wstart, witems,
-                segs, seg_tags, wvel, gaps, prm):
+                wlow, segs, seg_tags, wvel, gaps, prm):
     """Advance particle i from ``clock[i]`` to ``t_end`` (or to its first contact/fate)."""
     ev_kind[i] = EV_NONE
     ev_other[i] = -1
@@ -122,6 +122,8 @@ def advance_one(i, t_end, pos, vel, diam, rho, status, reason, elem, clock, fate
     rp = rho[i]
     t = clock[i]
     lim = r * (1.0 - CONTACT_TOL)
+    # walls farther than this do not matter to this particle (drag factors, contact)
+    dmax = r * (2.0 * prm[P_WALL_RANGE] if prm[P_WALL] != 0.0 else 1.0) * 1.01
     e, l1, l2 = locate(x, y, elem[i], origin, inv, neighbors, grid, gstart, gitems)
     if e < 0:
         status[i] = st.ERROR
@@ -132,15 +134,15 @@ def advance_one(i, t_end, pos, vel, diam, rho, status, reason, elem, clock, fate
         return
     # ---- seat: a particle overlapping a wall (started on it, at a corner, after a merge)
     # is pushed out along the wall normal; one wedged between walls is BLOCKED.
-    s1, d1, tp, nx, ny, s2, d2 = nearest_walls(x, y, grid_cell(x, y, grid), wstart, witems,
-                                               segs)
+    s1, d1, tp, nx, ny, s2, d2 = nearest_walls(x, y, grid_cell(x, y, grid), wstart, witems, wlow,
+                                               segs, dmax)
     it = 0
     while s1 >= 0 and d1 < lim and it < 8:
         push = r - d1
         x += nx * push
         y += ny * push
         s1, d1, tp, nx, ny, s2, d2 = nearest_walls(x, y, grid_cell(x, y, grid), wstart,
-                                                   witems, segs)
+                                                   witems, wlow, segs, dmax)
         it += 1
     if s1 >= 0 and d1 < lim:
         x = pos[i, 0]
@@ -151,14 +153,15 @@ def advance_one(i, t_end, pos, vel, diam, rho, status, reason, elem, clock, fate
         fate_pos[i, 1] = y
         fate_tag[i] = seg_tags[s1]
         return
-    e, l1, l2 = locate(x, y, e, origin, inv, neighbors, grid, gstart, gitems)
-    if e < 0:
-        status[i] = st.ERROR
-        reason[i] = st.OUTSIDE_MESH
-        fate_time[i] = t
-        fate_pos[i, 0] = pos[i, 0]
-        fate_pos[i, 1] = pos[i, 1]
-        return
+    if it > 0:
+        e, l1, l2 = locate(x, y, e, origin, inv, neighbors, grid, gstart, gitems)
+        if e < 0:
+            status[i] = st.ERROR
+            reason[i] = st.OUTSIDE_MESH
+            fate_time[i] = t
+            fate_pos[i, 0] = pos[i, 0]
+            fate_pos[i, 1] = pos[i, 1]
+            return
     gap_check = prm[P_GAP_CHECK] != 0.0 and d > prm[P_GAP_MIN]
     if gap_check:
         if local_gap(x, y, e, vx, vy, r, origin, inv, neighbors, elements, grid, gstart,
@@ -222,6 +225,7 @@ def advance_one(i, t_end, pos, vel, diam, rho, status, reason, elem, clock, fate
         kx = 0.0
         ky = 0.0
         x1, y1, vx1, vy1 = relax_2d(x, y, vx, vy, w0x, w0y, 0.0, 0.0, tau_n, tau_t, nx, ny, h)
+        ep = e
         if order2:
             ep, p1, p2 = locate(x1, y1, e, origin, inv, neighbors, grid, gstart, gitems)
             if ep >= 0:
@@ -253,9 +257,9 @@ def advance_one(i, t_end, pos, vel, diam, rho, status, reason, elem, clock, fate
             fate_pos[i, 0] = x
             fate_pos[i, 1] = y
             break
-        e1, m1, m2 = locate(x1, y1, e, origin, inv, neighbors, grid, gstart, gitems)
+        e1, m1, m2 = locate(x1, y1, ep, origin, inv, neighbors, grid, gstart, gitems)
         c1 = grid_cell(x1, y1, grid)
-        q1, qd1, qt, qnx, qny, q2, qd2 = nearest_walls(x1, y1, c1, wstart, witems, segs)
+        q1, qd1, qt, qnx, qny, q2, qd2 = nearest_walls(x1, y1, c1, wstart, witems, wlow, segs, dmax)
         if e1 < 0 or (q1 >= 0 and qd1 < lim):
             # ---- first contact (or first exit) inside the sub-step, by bisection
             lo = 0.0
@@ -268,7 +272,7 @@ def advance_one(i, t_end, pos, vel, diam, rho, status, reason, elem, clock, fate
                 dm = np.inf
                 if em >= 0:
                     sm, dm, tm, mx, my, sm2, dm2 = nearest_walls(
-                        xm, ym, grid_cell(xm, ym, grid), wstart, witems, segs)
+                        xm, ym, grid_cell(xm, ym, grid), wstart, witems, wlow, segs, dmax)
                 if em < 0 or dm < lim:
                     hi = mid
                 else:
@@ -281,7 +285,7 @@ def advance_one(i, t_end, pos, vel, diam, rho, status, reason, elem, clock, fate
             if el < 0:
                 el = e
             sh, dh, th, hx, hy, sh2, dh2 = nearest_walls(xh, yh, grid_cell(xh, yh, grid),
-                                                         wstart, witems, segs)
+                                                         wstart, witems, wlow, segs, dmax)
             x = xl
             y = yl
             vx = vlx
@@ -305,7 +309,7 @@ def advance_one(i, t_end, pos, vel, diam, rho, status, reason, elem, clock, fate
                 jammed += 1
                 l1, l2 = barycentric(x, y, e, origin, inv)
                 s1, d1, tp, nx, ny, s2, d2 = nearest_walls(x, y, grid_cell(x, y, grid),
-                                                           wstart, witems, segs)
+                                                           wstart, witems, wlow, segs, dmax)
                 if gap_check:
                     if local_gap(x, y, e, vx, vy, r, origin, inv, neighbors, elements, grid,
                                  gstart, gitems, gaps) < d:
@@ -364,14 +368,17 @@ def advance_one(i, t_end, pos, vel, diam, rho, status, reason, elem, clock, fate
 def advance_step(t_end, pos, vel, diam, rho, status, reason, elem, clock, fate_time,
                  fate_pos, fate_tag, ev_kind, ev_other, snap_pos, snap_vel, snap_time,
                  origin, inv, size, neighbors, elements, elem_p2, velocity, pressure, grid,
-                 gstart, gitems, wstart, witems, segs, seg_tags, wvel, gaps, prm):
+                 gstart, gitems, wstart, witems, wlow, segs, seg_tags, wvel, gaps, prm, order):
     """Advance every ACTIVE particle whose clock is before ``t_end`` (parallel over particles).
 
-    The state at the start of the step is copied into ``snap_pos`` (n, 2), ``snap_vel``
+    Particles are visited in the sequence ``order`` (n,) int64, a permutation (the tracker
+    sorts it by element now and then so that neighbouring iterations read neighbouring mesh
+    data: a 2–3x gain from the cache on a 50 k-element mesh). The state at the start of the step is copied into ``snap_pos`` (n, 2), ``snap_vel``
     (n, 2) and ``snap_time`` (n,) for the particle–particle narrow phase.
     """
     n = pos.shape[0]
-    for i in prange(n):
+    for k in prange(n):
+        i = order[k]
         snap_pos[i, 0] = pos[i, 0]
         snap_pos[i, 1] = pos[i, 1]
         snap_vel[i, 0] = vel[i, 0]
@@ -383,4 +390,4 @@ def advance_step(t_end, pos, vel, diam, rho, status, reason, elem, clock, fate_t
             advance_one(i, t_end, pos, vel, diam, rho, status, reason, elem, clock,
                         fate_time, fate_pos, fate_tag, ev_kind, ev_other, origin, inv, size,
                         neighbors, elements, elem_p2, velocity, pressure, grid, gstart,
-                        gitems, wstart, witems, segs, seg_tags, wvel, gaps, prm)
+                        gitems, wstart, witems, wlow, segs, seg_tags, wvel, gaps, prm)

@@ -12,11 +12,16 @@ Each particle's motion over the step is taken as its chord from the step-start s
 * Narrow phase, exact for the chords: with the relative position r(τ) = r0 + w τ over the
   common time interval, first contact is the smaller root of |r0 + w τ|² = (R_i + R_j)²,
   τ = 2c / (−b + √(b² − 4ac)) with a = w·w, b = 2 r0·w, c = |r0|² − (R_i + R_j)², taken when
-  b < 0 (approaching). Pairs already overlapping count only when approaching (r0·w < 0).
+  b < 0 (approaching). Pairs already overlapping count only when approaching (r0·w < 0);
+  contacts whose normal approach speed is at most ``slide_below`` are persistent contacts
+  and are not reported (as for walls).
 * Resolution: every particle keeps its earliest candidate; a pair is accepted when the choice
   is mutual (or the partner is deposited). Both particles are rewound along their chords to
   the contact time (velocity interpolated linearly between the snapshot and the end), which
   supersedes a later wall contact found in the same step.
+* Limitation: when a step is re-entered after contacts (``Tracker.advance`` continues the
+  particles that stopped early), the remainder of their step is checked against each other
+  and against deposits, not against particles that had already finished the step.
 
 Outcome operators (applied by the coupling layer's adjudication through
 :func:`apply_outcomes`)
@@ -60,26 +65,47 @@ def chord_at(i, t, snap_pos, snap_time, pos, clock):
 
 
 @njit(cache=True)
-def first_contact_time(r0x, r0y, wx, wy, rsum, tmax):
-    """Smallest τ ∈ [0, tmax] with |r0 + w τ| = rsum while approaching, or −1 (no contact).
+def _vel_at(i, t, snap_vel, snap_time, vel, clock):
+    """Velocity (vx, vy) of particle i at time t, linear in time over its step (m/s)."""
+    t0 = snap_time[i]
+    t1 = clock[i]
+    f = 0.0
+    if t1 > t0:
+        f = (t - t0) / (t1 - t0)
+    return (snap_vel[i, 0] + f * (vel[i, 0] - snap_vel[i, 0]),
+            snap_vel[i, 1] + f * (vel[i, 1] - snap_vel[i, 1]))
+
+
+@njit(cache=True)
+def first_contact_time(r0x, r0y, wx, wy, rsum, tmax, vmin):
+    """Smallest τ ∈ [0, tmax] with |r0 + w τ| = rsum while approaching faster than ``vmin``
+    (m/s, normal relative speed at contact), or −1 (no contact).
 
     Parameters: r0 relative position (m), w relative velocity (m/s), rsum = R_i + R_j (m),
-    tmax (s).
+    tmax (s). Pairs that touch or overlap while approaching more slowly than vmin are
+    persistent contacts, not impacts (as for walls, ``TrackerOptions.slide_below``).
     """
     c = r0x * r0x + r0y * r0y - rsum * rsum
     b = 2.0 * (r0x * wx + r0y * wy)
     if b >= 0.0:
         return -1.0                        # separating or at rest relative to each other
-    if c <= 0.0:
-        return 0.0                         # overlapping and approaching: contact now
+    if c <= 0.0:                           # overlapping and approaching: contact now
+        dist = np.sqrt(r0x * r0x + r0y * r0y)
+        if dist == 0.0 or -0.5 * b / dist <= vmin:
+            return -1.0
+        return 0.0
     a = wx * wx + wy * wy
     disc = b * b - 4.0 * a * c
     if disc < 0.0:
         return -1.0
     tau = 2.0 * c / (-b + np.sqrt(disc))
-    if tau <= tmax:
-        return tau
-    return -1.0
+    if tau > tmax:
+        return -1.0
+    # normal approach speed at contact: −(r·w)/|r| with r = r0 + w τ, |r| = rsum
+    vn = -((r0x + wx * tau) * wx + (r0y + wy * tau) * wy) / rsum
+    if vn <= vmin:
+        return -1.0
+    return tau
 
 
 @njit(cache=True)
@@ -115,18 +141,21 @@ def build_cells(px, py, active, lo_x, lo_y, cell, nx, ny, cell_start, cell_items
 
 
 @njit(cache=True, parallel=True)
-def pair_candidates(pos, clock, diam, status, snap_pos, snap_time, mid, lo_x, lo_y, cell,
-                    nx, ny, cell_start, cell_items, pcell, best_t, best_j):
+def pair_candidates(pos, vel, clock, diam, status, snap_pos, snap_vel, snap_time, mid, lo_x,
+                    lo_y, cell, nx, ny, cell_start, cell_items, pcell, best_t, best_j, vmin):
     """Earliest contact candidate of every ACTIVE particle (prange over particles).
 
     ``mid`` (n, 2) holds the chord midpoints used for the cell list. Writes ``best_t[i]``
-    (s, inf if none) and ``best_j[i]`` (-1 if none).
+    (s, inf if none) and ``best_j[i]`` (-1 if none). A candidate counts only if the normal
+    approach speed computed from the particles' velocities at the contact instant (linear in
+    time between the snapshot and the end of the step, as reported in the event) exceeds
+    ``vmin`` too.
     """
     n = pos.shape[0]
     for i in prange(n):
         best_t[i] = np.inf
         best_j[i] = -1
-        if status[i] != st.ACTIVE or pcell[i] < 0:
+        if status[i] != st.ACTIVE or pcell[i] < 0 or clock[i] <= snap_time[i]:
             continue
         c = pcell[i]
         ix = c // ny
@@ -174,9 +203,20 @@ def pair_candidates(pos, clock, diam, status, snap_pos, snap_time, mid, lo_x, lo
                             wjx = (pos[j, 0] - snap_pos[j, 0]) / (clock[j] - snap_time[j])
                             wjy = (pos[j, 1] - snap_pos[j, 1]) / (clock[j] - snap_time[j])
                     tau = first_contact_time(xi - xj, yi - yj, wix - wjx, wiy - wjy,
-                                             0.5 * (diam[i] + diam[j]), tb - ta)
+                                             0.5 * (diam[i] + diam[j]), tb - ta, vmin)
                     if tau >= 0.0:
                         tc = ta + tau
+                        bx, by = _vel_at(i, tc, snap_vel, snap_time, vel, clock)
+                        if not dep:
+                            dx, dy = _vel_at(j, tc, snap_vel, snap_time, vel, clock)
+                        else:
+                            dx = 0.0
+                            dy = 0.0
+                        px = xi + wix * tau - (xj + wjx * tau)
+                        py = yi + wiy * tau - (yj + wjy * tau)
+                        pn = np.sqrt(px * px + py * py)
+                        if pn == 0.0 or -((bx - dx) * px + (by - dy) * py) / pn <= vmin:
+                            continue
                         if tc < best_t[i] or (tc == best_t[i] and j < best_j[i]):
                             best_t[i] = tc
                             best_j[i] = j

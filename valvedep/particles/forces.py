@@ -133,6 +133,38 @@ def brenner_normal(eps):
     return 4.0 / 3.0 * sa * total
 
 
+# Brenner's factor tabulated in ln ε over [BRENNER_LUB_EPS, BRENNER_TABLE_MAX] for the
+# kernels (the series needs tens of sinh terms near the wall); linear interpolation in ln ε
+# of ln(f_n) is accurate to about 1e-7 (tested against the series).
+BRENNER_TABLE_MAX = 1000.0
+BRENNER_TABLE_N = 4001
+_LN_EPS0 = math.log(BRENNER_LUB_EPS)
+_LN_DEPS = (math.log(BRENNER_TABLE_MAX) - _LN_EPS0) / (BRENNER_TABLE_N - 1)
+
+
+def _brenner_table():
+    out = np.empty(BRENNER_TABLE_N)
+    for k in range(BRENNER_TABLE_N):
+        out[k] = math.log(brenner_normal(math.exp(_LN_EPS0 + k * _LN_DEPS)))
+    return out
+
+
+BRENNER_LN_TABLE = _brenner_table()
+
+
+@njit(cache=True)
+def brenner_normal_fast(eps):
+    """Brenner's normal factor from the table (same as :func:`brenner_normal` to ~1e-7)."""
+    if eps < BRENNER_LUB_EPS:
+        return (1.0 + 0.2 * eps * np.log(1.0 / eps) + 0.971 * eps) / eps
+    u = (np.log(eps) - _LN_EPS0) / _LN_DEPS
+    if u >= BRENNER_TABLE_N - 1:
+        return 1.0 + 9.0 / 8.0 / (1.0 + eps)       # far field (first reflection)
+    k = int(u)
+    f = u - k
+    return np.exp((1.0 - f) * BRENNER_LN_TABLE[k] + f * BRENNER_LN_TABLE[k + 1])
+
+
 @njit(cache=True)
 def gcb_parallel(eps):
     """Drag factor f_t for a sphere translating parallel to a plane wall, gap δ = ε r.
@@ -162,7 +194,7 @@ def wall_factors(h1, h2, r, prm):
         if q < 2.0 * big:
             w = min(1.0, 2.0 - q / big)
             eps = max(q - 1.0, emin)
-            fn += w * (brenner_normal(eps) - 1.0)
+            fn += w * (brenner_normal_fast(eps) - 1.0)
             ft += w * (gcb_parallel(eps) - 1.0)
     return fn, ft
 

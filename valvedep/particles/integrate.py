@@ -66,9 +66,12 @@ def relax_2d(x0, y0, vx, vy, wx, wy, kx, ky, tau_n, tau_t, nx, ny, h):
     Returns (x, y, vx, vy) after time h.
     """
     if tau_n == tau_t:
-        x1, vx1 = relax_1d(x0, vx, wx, kx, tau_n, h)
-        y1, vy1 = relax_1d(y0, vy, wy, ky, tau_n, h)
-        return x1, y1, vx1, vy1
+        s = h / tau_n
+        e, em, p2, p3 = phi_factors(s)
+        tt = tau_n * tau_n * p3
+        return (x0 + tau_n * (vx * em + wx * p2) + kx * tt,
+                y0 + tau_n * (vy * em + wy * p2) + ky * tt,
+                vx * e + wx * em + kx * tau_n * p2, vy * e + wy * em + ky * tau_n * p2)
     # project on (n, t), positions relative to (x0, y0)
     vn = vx * nx + vy * ny
     vt = -vx * ny + vy * nx

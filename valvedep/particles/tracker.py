@@ -240,7 +240,8 @@ class Tracker:
         reach = 0.5 * max_diameter * (2.0 * self.options.wall_range
                                       if self.options.wall_drag else 1.0) * (1 + 1e-9)
         self.wall_reach = reach
-        self.wstart, self.witems = build_wall_cells(self.grid, self.wall_segments, reach)
+        self.wstart, self.witems, self.wlow = build_wall_cells(self.grid, self.wall_segments,
+                                                               reach)
         self.gaps = np.empty(len(field.vertices))
         vertex_gaps(field.vertices, self.wall_segments, self.gaps)
         self.prm[P_GAP_MIN] = float(self.gaps.min()) if len(self.gaps) else OPEN_GAP
@@ -265,10 +266,12 @@ class Tracker:
         self.cell_start = np.zeros(self.cell_cap + 1, np.int64)
         self.best_t = np.zeros(n)
         self.best_j = np.zeros(n, np.int64)
+        self.order = np.arange(n, dtype=np.int64)
+        self._since_sort = 0
 
     def workspace_bytes_per_particle(self, n: int = 1_000_000) -> float:
         """Bytes of tracker workspace per particle for a set of n particles."""
-        return (16 + 16 + 8 + 1 + 8 + 16 + 1 + 8 + 8 + 8 + 8) + 8 * (2 * n + 65) / n
+        return (16 + 16 + 8 + 1 + 8 + 16 + 1 + 8 + 8 + 8 + 8 + 8) + 8 * (2 * n + 65) / n
 
     # ------------------------------------------------------------------ the loop
     def advance(self, ps: st.ParticleSet, t_end: float, dt: float | None = None) -> np.ndarray:
@@ -302,20 +305,29 @@ class Tracker:
                 return events
             t_ref = t1
 
+    #: Steps between two re-sorts of the processing order by element.
+    SORT_EVERY = 16
+
     def _step(self, ps: st.ParticleSet, t1: float) -> None:
         f = self.field
+        if self._since_sort == 0:
+            self.order[:] = np.argsort(ps.elem, kind="stable")
+        self._since_sort = (self._since_sort + 1) % self.SORT_EVERY
         advance_step(t1, ps.pos, ps.vel, ps.diameter, ps.density, ps.status, ps.reason,
                      ps.elem, ps.time, ps.fate_time, ps.fate_pos, ps.fate_tag, self.ev_kind,
                      self.ev_other, self.snap_pos, self.snap_vel, self.snap_time, self.origin,
                      self.inv, self.size, f.neighbors, f.elements, f.elem_p2, f.velocity,
                      f.pressure, self.grid, self.gstart, self.gitems, self.wstart,
-                     self.witems, self.wall_segments, self.wall_tags, self.wall_velocity,
-                     self.gaps, self.prm)
+                     self.witems, self.wlow, self.wall_segments, self.wall_tags, self.wall_velocity,
+                     self.gaps, self.prm, self.order)
 
     def _pairs(self, ps: st.ParticleSet) -> int:
         """Broad phase (cell list) + narrow phase + resolution; returns accepted pairs."""
+        # participants: active particles that moved in this call (a particle already at the
+        # end of the step cannot be met: its chord lies in the past) and deposited targets
         mask = self.mask
         np.equal(ps.status, st.ACTIVE, out=mask)
+        mask &= ps.time > self.snap_time
         mask |= ps.status == st.DEPOSITED
         if mask.sum() < 2:
             return 0
@@ -334,9 +346,10 @@ class Tracker:
             nx, ny = (int(v) for v in np.floor(span / cell) + 1)
         build_cells(mid[:, 0], mid[:, 1], mask, lo[0], lo[1], cell, nx, ny, self.cell_start,
                     self.cell_items, self.pcell)
-        pair_candidates(ps.pos, ps.time, ps.diameter, ps.status, self.snap_pos,
-                        self.snap_time, mid, lo[0], lo[1], cell, nx, ny, self.cell_start,
-                        self.cell_items, self.pcell, self.best_t, self.best_j)
+        pair_candidates(ps.pos, ps.vel, ps.time, ps.diameter, ps.status, self.snap_pos,
+                        self.snap_vel, self.snap_time, mid, lo[0], lo[1], cell, nx, ny, self.cell_start,
+                        self.cell_items, self.pcell, self.best_t, self.best_j,
+                        float(self.prm[P_V_SLIDE]))
         return resolve_pairs(ps.pos, ps.vel, ps.time, ps.status, self.snap_pos, self.snap_vel,
                              self.snap_time, self.best_t, self.best_j, self.ev_kind,
                              self.ev_other)

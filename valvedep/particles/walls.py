@@ -49,14 +49,18 @@ def segment_closest(px, py, ax, ay, bx, by):
 
 
 @njit(cache=True)
-def nearest_walls(px, py, cell, wall_start, wall_items, segs):
+def nearest_walls(px, py, cell, wall_start, wall_items, wall_low, segs, dmax):
     """The nearest wall segment to P among the candidates of a grid cell, and the nearest one
-    on the *opposite* side (inward normal anti-parallel to the first one's, n·n' < −0.5).
+    on the *opposite* side (inward normal anti-parallel to the first one's, n·n' < −0.5),
+    both searched only up to the distance ``dmax`` (m).
+
+    The candidates of a cell are sorted by ``wall_low``, a lower bound of their distance from
+    any point of the cell, so the search stops at the first candidate that cannot be closer.
 
     Returns
     -------
     (s1, d1, t1, nx1, ny1, s2, d2) :
-        s1 : nearest segment (-1 if the cell lists none); d1 its distance (m); t1 parameter
+        s1 : nearest segment (-1 if none within dmax); d1 its distance (m); t1 parameter
         along it; (nx1, ny1) unit vector from the closest wall point to P (the segment's
         inward normal when P is on the wall); s2, d2 the opposite-side segment and its
         distance (-1, inf if none).
@@ -69,6 +73,8 @@ def nearest_walls(px, py, cell, wall_start, wall_items, segs):
     if cell < 0:
         return -1, np.inf, 0.0, 0.0, 0.0, -1, np.inf
     for k in range(wall_start[cell], wall_start[cell + 1]):
+        if wall_low[k] >= d1 or wall_low[k] > dmax:
+            break
         s = wall_items[k]
         d, t, cx, cy = segment_closest(px, py, segs[s, 0, 0], segs[s, 0, 1],
                                        segs[s, 1, 0], segs[s, 1, 1])
@@ -78,7 +84,7 @@ def nearest_walls(px, py, cell, wall_start, wall_items, segs):
             t1 = t
             cx1 = cx
             cy1 = cy
-    if s1 < 0:
+    if s1 < 0 or d1 > dmax:
         return -1, np.inf, 0.0, 0.0, 0.0, -1, np.inf
     nx1, ny1 = segment_normal(s1, segs)
     length = np.hypot(segs[s1, 1, 0] - segs[s1, 0, 0], segs[s1, 1, 1] - segs[s1, 0, 1])
@@ -88,12 +94,14 @@ def nearest_walls(px, py, cell, wall_start, wall_items, segs):
     s2 = -1
     d2 = np.inf
     for k in range(wall_start[cell], wall_start[cell + 1]):
+        if wall_low[k] >= d2 or wall_low[k] > dmax:
+            break
         s = wall_items[k]
         mx, my = segment_normal(s, segs)
         if mx * nx1 + my * ny1 < -0.5:
             d, t, cx, cy = segment_closest(px, py, segs[s, 0, 0], segs[s, 0, 1],
                                            segs[s, 1, 0], segs[s, 1, 1])
-            if d < d2:
+            if d < d2 and d <= dmax:
                 d2 = d
                 s2 = s
     return s1, d1, t1, nx1, ny1, s2, d2
@@ -106,23 +114,6 @@ def segment_normal(s, segs):
     ty = segs[s, 1, 1] - segs[s, 0, 1]
     ll = np.sqrt(tx * tx + ty * ty)
     return -ty / ll, tx / ll
-
-
-@njit(cache=True)
-def min_wall_distance(px, py, cell, wall_start, wall_items, segs):
-    """Distance (m) from P to the nearest candidate segment of ``cell`` and that segment."""
-    d1 = np.inf
-    s1 = -1
-    if cell < 0:
-        return d1, s1
-    for k in range(wall_start[cell], wall_start[cell + 1]):
-        s = wall_items[k]
-        d, t, cx, cy = segment_closest(px, py, segs[s, 0, 0], segs[s, 0, 1],
-                                       segs[s, 1, 0], segs[s, 1, 1])
-        if d < d1:
-            d1 = d
-            s1 = s
-    return d1, s1
 
 
 @njit(cache=True)
@@ -161,7 +152,9 @@ def _count_or_fill_wall_cells(grid, segs, reach, start, items, fill):
 def build_wall_cells(grid: np.ndarray, segs: np.ndarray, reach: float):
     """Per-cell lists of the wall segments within ``reach`` (m) of any point of the cell.
 
-    Returns ``(start, items)`` in CSR form over the cells of the background grid.
+    Returns ``(start, items, low)`` in CSR form over the cells of the background grid;
+    within a cell the items are sorted by ``low``, a lower bound (m) of their distance from
+    any point of the cell (distance from the cell centre minus the half-diagonal).
     """
     ncell = int(grid[4]) * int(grid[5])
     start = np.zeros(ncell + 1, np.int64)
@@ -171,7 +164,21 @@ def build_wall_cells(grid: np.ndarray, segs: np.ndarray, reach: float):
     items = np.zeros(start[-1], np.int64)
     cursor = start[:-1].copy()
     _count_or_fill_wall_cells(grid, segs, reach, np.concatenate([cursor, [0]]), items, True)
-    return start, items
+    # sort each cell's candidates by their distance lower bound
+    ny = int(grid[5])
+    cell_of = np.repeat(np.arange(ncell), np.diff(start))
+    ix, iy = cell_of // ny, cell_of % ny
+    cxm = grid[0] + (ix + 0.5) * grid[2]
+    cym = grid[1] + (iy + 0.5) * grid[3]
+    a, b = segs[items, 0], segs[items, 1]
+    e = b - a
+    ll = np.maximum(np.einsum("ij,ij->i", e, e), 1e-300)
+    p = np.column_stack([cxm, cym])
+    t = np.clip(np.einsum("ij,ij->i", p - a, e) / ll, 0.0, 1.0)
+    dc = np.hypot(*(a + t[:, None] * e - p).T)
+    low = dc - 0.5 * np.hypot(grid[2], grid[3])
+    order = np.lexsort((low, cell_of))
+    return start, np.ascontiguousarray(items[order]), np.ascontiguousarray(low[order])
 
 
 def wall_arc_origin(segs: np.ndarray, tags: np.ndarray) -> np.ndarray:

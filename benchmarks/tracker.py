@@ -1,0 +1,275 @@
+"""Speed of the particle tracker on a Taylor–Hood-sized clearance field, contacts on.
+
+    python benchmarks/tracker.py [--particles 100000] [--steps 30] [--quick]
+
+Scene: the analytic clearance of ``valvedep.particles.analytic_fields.contraction_clearance``
+(chamber → land → chamber, 7.5 m/s mean gap velocity) on a 1600 × 16 structured P2 mesh
+(51,200 elements), with all lengths scaled by ``--scale`` (default 100: a 0.3 mm gap, 12 mm
+long) so that 100,000 particles cover about 1 % of the area, a dilute suspension; at the
+physical 3 µm scale 100,000 colloids would overlap each other many times over in the 2-D
+section (``--scale 1`` shows what dense packing costs). Colloids of 0.5–2.5 µm (5 % of
+4 µm) start spread over the domain; every particle that escapes or is blocked is re-injected
+at the inlet, so the population stays constant. All forces on (Schiller–Naumann, gravity, added mass,
+pressure gradient, near-wall drag), size exclusion and particle–particle contacts on; every
+contact is adjudicated as a rebound (e_n = 0.5) by a vectorised callback, like the coupling
+layer would. dt is chosen so that a particle at the mean gap speed crosses about one element
+per step.
+
+Measured in the same run:
+* particle-steps per second with 1 thread and with all threads (numba prange);
+* the scikit-fem baseline: ``CellBasis.probes`` at the particle positions every step
+  (locating the points + building the interpolation matrix), points per second;
+* the particle–particle broad phase: our numba cell list vs scipy cKDTree.query_pairs;
+* bytes of particle state per particle, workspace per particle, and the tracemalloc peak of
+  a 1,000,000-particle set advanced one step.
+
+Prints a table and, as the last line, one JSON object.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+import tracemalloc
+
+import numba
+import numpy as np
+
+from valvedep.particles import analytic_fields as af
+from valvedep.particles import state as st
+from valvedep.particles.collisions import REBOUND, build_cells, pair_candidates
+from valvedep.particles.state import ParticleSet
+from valvedep.particles.tracker import Tracker, TrackerOptions
+
+LAND0 = (30e-6, 90e-6, 10e-6)
+LENGTH0, CHAMBER0, GAP0 = 120e-6, 24e-6, 3e-6
+LAND, LENGTH, CHAMBER, GAP = LAND0, LENGTH0, CHAMBER0, GAP0
+
+
+def set_scale(scale):
+    global LAND, LENGTH, CHAMBER, GAP
+    LAND = tuple(v * scale for v in LAND0)
+    LENGTH, CHAMBER, GAP = LENGTH0 * scale, CHAMBER0 * scale, GAP0 * scale
+
+
+def make_field(nx=1600, ny=16):
+    return af.contraction_clearance(length=LENGTH, chamber=CHAMBER, gap=GAP, land=LAND,
+                                    flow_rate=7.5 * GAP, nx=nx, ny=ny)
+
+
+def element_sizes(field):
+    from valvedep.particles.locate import element_geometry
+    return element_geometry(field.vertices, field.elements)[2]
+
+
+def inject(ps, idx, rng, t):
+    """(Re)inject particles ``idx`` at the inlet x = 0.5 µm, uniform over the chamber."""
+    k = len(idx)
+    ps.pos[idx, 0] = 0.5e-6
+    r = 0.5 * ps.diameter[idx]
+    ps.pos[idx, 1] = r + rng.random(k) * (CHAMBER - 2 * r)
+    ps.vel[idx] = 0.0
+    ps.status[idx] = st.ACTIVE
+    ps.reason[idx] = st.NO_REASON
+    ps.elem[idx] = -1
+    ps.time[idx] = t
+    ps.birth[idx] = t
+
+
+def new_set(n, rng):
+    d = rng.uniform(0.5e-6, 2.5e-6, n)
+    d[rng.random(n) < 0.05] = 4e-6
+    ps = ParticleSet.create(np.zeros((n, 2)), d, 1120.0)
+    # spread the initial population over the whole length (steady state from the start)
+    ps.pos[:, 0] = rng.random(n) * LENGTH * 0.95 + 0.5e-6
+    h = af.contraction_height(ps.pos[:, 0], LENGTH, CHAMBER, GAP, LAND)
+    r = 0.5 * d
+    ok = h > 2.2 * r
+    ps.pos[:, 1] = np.where(ok, r * 1.1 + rng.random(n) * np.maximum(h - 2.2 * r, 0), 0)
+    inject(ps, np.flatnonzero(~ok), rng, 0.0)
+    return ps
+
+
+def rebound_all(events, ps):
+    return REBOUND, 0.5, 1.0
+
+
+def run_steps(tr, ps, nsteps, dt, rng):
+    """Advance nsteps of dt with contacts adjudicated; returns (particle-steps, events)."""
+    t = float(ps.time.max())
+    psteps = 0
+    nev = 0
+    for _ in range(nsteps):
+        t1 = t + dt
+        psteps += int((ps.status == st.ACTIVE).sum())
+        while True:
+            ev = tr.advance(ps, t1, dt)
+            if len(ev) == 0:
+                break
+            nev += len(ev)
+            outcome, e_n, e_t = rebound_all(ev, ps)
+            tr.apply_outcomes(ps, ev, outcome, e_n, e_t)
+        gone = np.flatnonzero(ps.status != st.ACTIVE)
+        inject(ps, gone, rng, t1)
+        t = t1
+    return psteps, nev
+
+
+def bench_tracker(field, n, nsteps, dt, threads, seed=1):
+    numba.set_num_threads(threads)
+    rng = np.random.default_rng(seed)
+    tr = Tracker(field, TrackerOptions(), max_diameter=5e-6)
+    ps = new_set(n, rng)
+    run_steps(tr, ps, 2, dt, rng)                       # compile + warm up
+    t0 = time.perf_counter()
+    psteps, nev = run_steps(tr, ps, nsteps, dt, rng)
+    el = time.perf_counter() - t0
+    return psteps / el, nev / max(psteps, 1), el, tr, ps
+
+
+def bench_probes(field, npts, nsteps, dt, seed=2):
+    """The scikit-fem user's baseline: Basis.probes every step, explicit Euler."""
+    from skfem import Basis, ElementTriP2, MeshTri
+    m = MeshTri(field.vertices.T.copy(), field.elements.T.copy())
+    basis = Basis(m, ElementTriP2())
+    # nodal P2 values at the basis dof locations (same analytic field)
+    from scipy.spatial import cKDTree
+    p2 = np.vstack([field.vertices, np.zeros((len(field.velocity) - len(field.vertices), 2))])
+    emid = {}
+    for e in range(len(field.elements)):
+        v = field.elements[e]
+        for k, (a, b) in enumerate(((0, 1), (1, 2), (2, 0))):
+            emid[field.elem_p2[e, 3 + k]] = 0.5 * (field.vertices[v[a]] + field.vertices[v[b]])
+    for k, xy in emid.items():
+        p2[k] = xy
+    dl = basis.doflocs.T
+    dofs_x = basis.zeros()
+    dofs_y = basis.zeros()
+    _, near = cKDTree(p2).query(dl)
+    # ElementTriP2 dofs are nodal values: u-component dofs are the nodal velocities
+    dofs_x[:] = field.velocity[near, 0]
+    dofs_y[:] = field.velocity[near, 1]
+    rng = np.random.default_rng(seed)
+    x = np.column_stack([rng.uniform(5e-6, 25e-6, npts), rng.uniform(2e-6, 20e-6, npts)])
+    P = basis.probes(x.T)                                 # warm-up
+    t0 = time.perf_counter()
+    for _ in range(nsteps):
+        P = basis.probes(x.T)
+        u = np.column_stack([P @ dofs_x, P @ dofs_y])
+        x = x + dt * u
+    el = time.perf_counter() - t0
+    return npts * nsteps / el, P, dofs_x, x
+
+
+def bench_broad_phase(tr, ps, reps=5):
+    """Our cell list (+ the narrow phase, which the tree does not do) against a cKDTree
+    rebuilt and queried for all pairs closer than the largest diameter."""
+    from scipy.spatial import cKDTree
+    act = ps.status == st.ACTIVE
+    n = len(ps)
+    mid = ps.pos.copy()
+    rng_ = float(ps.diameter.max())
+    cell = rng_ * 1.01
+    lo = mid[act].min(axis=0)
+    span = mid[act].max(axis=0) - lo
+    nx, ny = (int(v) for v in np.floor(span / cell) + 1)
+    while nx * ny > 2 * n + 64:                       # the tracker's cap on the cell count
+        cell *= 1.5
+        nx, ny = (int(v) for v in np.floor(span / cell) + 1)
+    start = np.zeros(nx * ny + 1, np.int64)
+    items = np.zeros(n, np.int64)
+    pcell = np.zeros(n, np.int64)
+    bt = np.zeros(n)
+    bj = np.zeros(n, np.int64)
+    snap_t = ps.time.copy()
+
+    def once():
+        build_cells(mid[:, 0], mid[:, 1], act, lo[0], lo[1], cell, nx, ny, start, items,
+                    pcell)
+        pair_candidates(ps.pos, ps.vel, ps.time, ps.diameter, ps.status, mid, ps.vel, snap_t,
+                        mid, lo[0], lo[1], cell, nx, ny, start, items, pcell, bt, bj, 1e-6)
+    once()
+    t0 = time.perf_counter()
+    for _ in range(reps):
+        once()
+    t_cell = (time.perf_counter() - t0) / reps
+    t0 = time.perf_counter()
+    for _ in range(reps):
+        pairs = cKDTree(mid[act]).query_pairs(rng_, output_type="ndarray")
+    t_kd = (time.perf_counter() - t0) / reps
+    return t_cell, t_kd, len(pairs)
+
+
+def bench_memory(field, n=1_000_000, seed=3):
+    rng = np.random.default_rng(seed)
+    tracemalloc.start()
+    ps = new_set(n, rng)
+    tr = Tracker(field, TrackerOptions(), max_diameter=5e-6)
+    base = tracemalloc.get_traced_memory()[0]
+    tracemalloc.reset_peak()
+    tr.advance(ps, 2e-9, 2e-9)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    return ps.nbytes_per_particle(), tr.workspace_bytes_per_particle(n), peak / n, base
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--particles", type=int, default=100_000)
+    ap.add_argument("--steps", type=int, default=30)
+    ap.add_argument("--scale", type=float, default=100.0)
+    ap.add_argument("--quick", action="store_true", help="small run (smoke test)")
+    a = ap.parse_args(argv)
+    set_scale(a.scale)
+    n, nsteps = (5_000, 5) if a.quick else (a.particles, a.steps)
+    field = make_field()
+    ne = len(field.elements)
+    sizes = element_sizes(field)
+    dt = 0.5 * float(np.median(sizes)) / 7.5          # about one sub-step per step
+    nthreads = numba.config.NUMBA_NUM_THREADS
+    r1, ev1, t1, tr, ps = bench_tracker(field, n, nsteps, dt, 1)
+    rall, evall, tall, _, _ = bench_tracker(field, n, nsteps, dt, nthreads)
+    numba.set_num_threads(nthreads)
+    npr = 1000
+    probes_rate, P, dofs, _ = bench_probes(field, npr, 3 if a.quick else 5, dt)
+    t_cell, t_kd, npairs = bench_broad_phase(tr, ps)
+    if a.quick:
+        bpp, wpp, peak_pp = ps.nbytes_per_particle(), tr.workspace_bytes_per_particle(n), None
+    else:
+        bpp, wpp, peak_pp, _ = bench_memory(field)
+    counts = ps.counts()
+    rows = [
+        ("field elements (P2 velocity, P1 pressure)", f"{ne}"),
+        ("scene scale, gap", f"x{a.scale:g}, {GAP * 1e6:.1f} µm"),
+        ("particles, steps, dt", f"{n}, {nsteps}, {dt:.3e} s"),
+        ("contacts per particle-step", f"{ev1:.4f}"),
+        ("state after run (1-thread set)", ", ".join(f"{k} {v}" for k, v in counts.items())),
+        ("tracker, 1 thread", f"{r1:.3e} particle-steps/s"),
+        (f"tracker, {nthreads} threads", f"{rall:.3e} particle-steps/s ({rall / r1:.2f}x)"),
+        (f"skfem Basis.probes, {npr} points", f"{probes_rate:.3e} points/s"),
+        ("speed-up vs probes (1 thread)", f"{r1 / probes_rate:.0f}x"),
+        ("broad phase, numba cell list", f"{t_cell * 1e3:.2f} ms ({npairs} pairs in range)"),
+        ("broad phase, cKDTree.query_pairs", f"{t_kd * 1e3:.2f} ms"),
+        ("particle state", f"{bpp:.1f} bytes/particle"),
+        ("tracker workspace", f"{wpp:.1f} bytes/particle"),
+        ("tracemalloc peak, 1e6 particles, 1 step",
+         "skipped (--quick)" if peak_pp is None else f"{peak_pp:.1f} bytes/particle"),
+    ]
+    w = max(len(k) for k, _ in rows)
+    print(f"valvedep tracker benchmark ({nthreads} threads available)")
+    for k, v in rows:
+        print(f"  {k:<{w}}  {v}")
+    print(json.dumps({
+        "n_elements": ne, "n_particles": n, "scale": a.scale, "steps": nsteps, "dt_s": dt,
+        "steps_per_s_1core": r1, "steps_per_s_all": rall, "threads_all": nthreads,
+        "scaling_all_over_1": rall / r1, "probes_points_per_s": probes_rate,
+        "speedup_vs_probes": r1 / probes_rate, "contacts_per_particle_step": ev1,
+        "broad_phase_cell_list_s": t_cell, "broad_phase_ckdtree_s": t_kd,
+        "bytes_per_particle": bpp, "workspace_bytes_per_particle": wpp,
+        "peak_bytes_per_particle_1M": peak_pp,
+    }))
+
+
+if __name__ == "__main__":
+    main()
