@@ -18,6 +18,8 @@ saddle-point matrix would mix entries 10¹² apart. The problem is solved in uni
 from __future__ import annotations
 
 import math
+
+import numpy as np
 from dataclasses import dataclass
 
 from ..errors import InputError
@@ -62,7 +64,7 @@ class FlowRateDrive:
 
 
 def solve(domain, fluid, drive, *, navier_stokes: bool = True, linear_solver: str = "auto",
-          rtol: float = 1e-10, max_iter: int = 25) -> FlowField:
+          rtol: float = 1e-10, max_iter: int = 25, body_force=None) -> FlowField:
     """Steady flow of ``fluid`` through ``domain`` under ``drive``.
 
     Parameters
@@ -78,6 +80,9 @@ def solve(domain, fluid, drive, *, navier_stokes: bool = True, linear_solver: st
         ``superlu`` or ``spsolve``.
     rtol : float
         Relative residual tolerance of Newton's method.
+    body_force : (n_elements, 2) float64 array, N/m³, optional
+        Element-wise constant volume force on the fluid (element order of
+        ``domain.triangles``), e.g. the particles' drag reaction of two-way coupling.
 
     Returns
     -------
@@ -109,9 +114,19 @@ def solve(domain, fluid, drive, *, navier_stokes: bool = True, linear_solver: st
         pressure = [(b["outlet"], drive.outlet_pressure * scale_p)]
         flux = (b["inlet"], target)
     bc = BoundaryData(dirichlet=walls, pressure=pressure, flux=flux, backflow=[b["outlet"]])
+    force = None
+    if body_force is not None:
+        fe = np.asarray(body_force, dtype=float)
+        if fe.shape != (domain.n_elements, 2) or not np.all(np.isfinite(fe)):
+            raise InputError(f"body_force must be a finite (n_elements, 2) = "
+                             f"({domain.n_elements}, 2) array of N/m³, got shape {fe.shape}")
+        fe_hat = fe * ell ** 2 / mu          # −∇̂²u + ∇̂p̂ = f ℓ²/μ in the solver's units
+
+        def force(x):
+            return np.broadcast_to(fe_hat.T[:, :, None], (2,) + np.shape(x[0]))
     u, p_hat, lam, report = solve_steady(
         space, bc, mu=1.0, rho=fluid.rho * ell / mu, navier_stokes=navier_stokes,
-        linear_solver=linear_solver, rtol=rtol, max_iter=max_iter)
+        body_force=force, linear_solver=linear_solver, rtol=rtol, max_iter=max_iter)
     info = {}
     if isinstance(drive, FlowRateDrive):
         info["inlet_pressure"] = lam / scale_p
