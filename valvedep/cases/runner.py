@@ -30,6 +30,9 @@ from .scene import build_domain  # noqa: F401  (re-exported: cases.runner.build_
 from .schema import AUTO, Case, with_overrides
 
 FIELD_CACHE_ENV = "VALVEDEP_CACHE"
+#: Two-way coupling: fixed-point iterations at most, and the relative leakage change that ends them.
+TWO_WAY_MAX_ITERATIONS = 6
+TWO_WAY_RTOL = 1e-3
 
 
 class Progress:
@@ -102,12 +105,16 @@ def flow_key(case: Case, gap: float, navier_stokes: bool) -> str:
     return hashlib.sha256(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()[:20]
 
 
-def solve_flow(case: Case, domain, fluid, navier_stokes: bool, gap: float, use_cache: bool = True):
-    """The flow of the scene, from the on-disk cache when the same state was solved before."""
+def solve_flow(case: Case, domain, fluid, navier_stokes: bool, gap: float, use_cache: bool = True,
+               body_force=None):
+    """The flow of the scene, from the on-disk cache when the same state was solved before
+    (a flow with a particle body force is never cached)."""
     from ..flow.field import FlowField
     from ..flow.solver import solve
     from ..flow.taylor_hood import TaylorHoodSpace
     drive = drive_of(case)
+    if body_force is not None:
+        return solve(domain, fluid, drive, navier_stokes=navier_stokes, body_force=body_force), False
     key = flow_key(case, gap, navier_stokes)
     path = _cache_dir() / f"flow-{key}.npz"
     if use_cache and path.is_file():
@@ -260,6 +267,7 @@ def _run_once(case: Case, gap: float, progress: Progress, timings: dict, use_cac
     from ..coupling.loop import Injection, track, trajectories
     from ..coupling.regimes import decide
     from ..coupling.risk import CRITICAL_BAND, RiskInputs, assess
+    from ..coupling.two_way import DragReaction, element_volumes
     from ..particles.tracker import Tracker, TrackerOptions
     rng = np.random.default_rng([case.numerics.seed, epoch])
     tag = f" (epoch {epoch}, gap {gap * 1e6:.3g} um)" if case.physics.feedback_epochs else ""
@@ -325,10 +333,42 @@ def _run_once(case: Case, gap: float, progress: Progress, timings: dict, use_cac
     timings["injection"] = timings.get("injection", 0.0) + time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    progress.stage(f"tracking {len(pos)} parcels over {t_end * 1e3:.3g} ms")
-    result = track(tracker, model, inj, t_end=t_end, dt=dt, n_windows=30,
-                   progress=lambda f, ps: progress.fraction("tracking", f))
-    progress.close()
+    two_way = reg.decisions["two_way"][0]
+    iterations = []
+    for it in range(TWO_WAY_MAX_ITERATIONS if two_way else 1):
+        progress.stage(f"tracking {len(pos)} parcels over {t_end * 1e3:.3g} ms"
+                       + (f" (two-way iteration {it + 1})" if two_way else ""))
+        reaction = DragReaction(len(fa.elements))
+
+        def sampler(ps, weight, duration, fa=fa, flow=flow, reaction=reaction):
+            act = np.nonzero(ps.status == 0)[0]
+            if len(act):
+                u = flow.evaluate(ps.pos[act])[0]
+                reaction.sample(ps.elem[act], u, ps.vel[act], ps.diameter[act], weight[act],
+                                fa.density, fa.viscosity, duration)
+
+        result = track(tracker, model, inj, t_end=t_end, dt=dt, n_windows=30,
+                       progress=lambda f, ps: progress.fraction("tracking", f),
+                       sampler=sampler if two_way else None)
+        progress.close()
+        if not two_way:
+            break
+        force = reaction.force_density(element_volumes(fa.vertices, fa.elements, fa.axisymmetric,
+                                                        domain.width), window)
+        leak_before = abs(flow.leakage_flow_rate())
+        flow, _ = solve_flow(case, domain, fluid, ns, gap, body_force=force)
+        leak_after = abs(flow.leakage_flow_rate())
+        change = abs(leak_after - leak_before) / leak_before
+        iterations.append({"iteration": it + 1, "leakage_m3_per_s": leak_after,
+                           "max_force_density_N_per_m3": float(np.abs(force).max()),
+                           "leakage_change": change})
+        fa = flow.arrays
+        tracker = Tracker(fa, options, max_diameter=4.0 * float(parcels.diameter.max()))
+        model = ContactModel(materials, wall_materials, viscosity=fluid.mu,
+                             calibration=ph.calibration, wet=ph.wet_collisions, friction=ph.friction)
+        if change < TWO_WAY_RTOL:
+            result = track(tracker, model, inj, t_end=t_end, dt=dt, n_windows=30)
+            break
     timings["tracking"] = timings.get("tracking", 0.0) + time.perf_counter() - t0
 
     # deposition map and risk
@@ -382,6 +422,7 @@ def _run_once(case: Case, gap: float, progress: Progress, timings: dict, use_cac
         "simulated_time_s": t_end, "injection_window_s": window,
         "flow_cached": cached, "navier_stokes": ns,
         "contacts": dict(result.stats),
+        "two_way": iterations,
         "regime": {"numbers": reg.numbers, "decisions": {k: {"on": v[0], "why": v[1]}
                                                          for k, v in reg.decisions.items()}},
         **inj_info,

@@ -238,9 +238,7 @@ def _cross_checks(case: Case) -> None:
             iso4406(d.iso4406)
         except InputError as exc:
             raise CaseError(f"debris.iso4406: {exc}") from None
-    if case.physics.two_way is True:
-        raise CaseError("physics.two_way = true: two-way momentum coupling is not available yet "
-                        "in this version (the run reports the mass loading that bounds it)")
+
     if c.d_min >= g.chamber_depth:
         raise CaseError(f"colloid.d_min = {c.d_min:g} m: every colloid would be larger than the "
                         f"chamber (geometry.chamber_depth = {g.chamber_depth:g} m)")
