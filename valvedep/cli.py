@@ -38,7 +38,7 @@ def _cmd_run(args) -> int:
         from .cases.results import prepare_out_dir
         prepare_out_dir(out)   # a bad --out fails before any work
     summary = run_case(case, out_dir=out, particles=args.particles, seed=args.seed,
-                       progress=Progress(enabled=not args.quiet))
+                       progress=Progress(enabled=not args.quiet), resume=args.resume)
     print(f"case {summary['case']}: {summary['injected']} parcels injected, "
           f"{summary['deposited']} deposited, {summary['escaped']} escaped, "
           f"{summary['blocked']} blocked, {summary['agglomerated']} agglomerated, "
@@ -136,6 +136,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=_nonnegative_int, default=None, help="random seed")
     p.add_argument("--json", action="store_true", help="print the summary JSON as the last line")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    p.add_argument("--resume", action="store_true",
+                   help="continue from the checkpoint in the output folder")
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("cases", help="list the bundled cases, copy one out, or list every key")

@@ -215,19 +215,33 @@ def make_parcels(case: Case, concentration: float, fluid_volume: float, inlet_he
 
 
 def run_case(case: Case, out_dir=None, particles: int | None = None, seed: int | None = None,
-             progress: Progress | None = None, use_cache: bool = True, write: bool = True) -> dict:
-    """Run ``case`` and (``write``) store its results in ``out_dir``; returns the summary."""
+             progress: Progress | None = None, use_cache: bool = True, write: bool = True,
+             resume: bool = False) -> dict:
+    """Run ``case`` and (``write``) store its results in ``out_dir``; returns the summary.
+
+    With ``write``, the loop state is checkpointed in ``out_dir`` every
+    ``numerics.checkpoint_interval`` seconds; ``resume`` continues from that checkpoint.
+    """
     if particles is not None or seed is not None:
         case = with_overrides(case, numerics={k: v for k, v in
                                               (("particles", particles), ("seed", seed)) if v is not None})
     progress = progress or Progress(enabled=False)
+    from .checkpoint import Checkpointer
+    out = Path(out_dir) if out_dir is not None else Path(case.output.dir) / case.name
+    ckpt = None
+    if write and case.numerics.checkpoint_interval >= 0:
+        ckpt = Checkpointer(out, case, case.numerics.checkpoint_interval)
+        if resume:
+            stored = ckpt.stored_pass()
+            progress.stage("resuming from " + (f"the checkpoint of epoch {stored[0]}, pass {stored[1] + 1}"
+                                               if stored else "scratch: no checkpoint of this case found"))
     timings = {}
     t_start = time.perf_counter()
     epochs = []
     gap = case.geometry.gap
     n_epochs = max(1, case.physics.feedback_epochs + (1 if case.physics.feedback_epochs else 0))
     for epoch in range(n_epochs):
-        res = _run_once(case, gap, progress, timings, use_cache, epoch)
+        res = _run_once(case, gap, progress, timings, use_cache, epoch, ckpt, resume)
         epochs.append(res)
         if epoch + 1 < n_epochs:
             rate = res["risk"].max_obliteration_rate_per_h  # fraction of the gap per hour
@@ -248,19 +262,20 @@ def run_case(case: Case, out_dir=None, particles: int | None = None, seed: int |
         from .results import write_results
         t0 = time.perf_counter()
         progress.stage("writing results")
-        out = Path(out_dir) if out_dir is not None else Path(case.output.dir) / case.name
         write_results(out, case, final)
         timings["output"] = time.perf_counter() - t0
         final["summary"]["timings"]["output"] = round(timings["output"], 3)
         final["summary"]["out_dir"] = str(out)
         from .results import write_json_atomic
         write_json_atomic(out / "summary.json", final["summary"])
+        if ckpt is not None:
+            ckpt.remove()
     progress.close()
     return final["summary"]
 
 
 def _run_once(case: Case, gap: float, progress: Progress, timings: dict, use_cache: bool,
-              epoch: int) -> dict:
+              epoch: int, ckpt=None, resume: bool = False) -> dict:
     from ..coupling.adjudicate import ContactModel
     from ..coupling.deposition import DepositionMap
     from ..coupling.injection import inlet_profile, sample_inlet_positions
@@ -335,6 +350,7 @@ def _run_once(case: Case, gap: float, progress: Progress, timings: dict, use_cac
     t0 = time.perf_counter()
     two_way = reg.decisions["two_way"][0]
     iterations = []
+    resumed_from = None
     for it in range(TWO_WAY_MAX_ITERATIONS if two_way else 1):
         progress.stage(f"tracking {len(pos)} parcels over {t_end * 1e3:.3g} ms"
                        + (f" (two-way iteration {it + 1})" if two_way else ""))
@@ -347,9 +363,14 @@ def _run_once(case: Case, gap: float, progress: Progress, timings: dict, use_cac
                 reaction.sample(ps.elem[act], u, ps.vel[act], ps.diameter[act], weight[act],
                                 fa.density, fa.viscosity, duration)
 
+        restore = ckpt.load(epoch, it) if ckpt and resume else None
+        if restore is not None:
+            resumed_from = int(restore["window"])
         result = track(tracker, model, inj, t_end=t_end, dt=dt, n_windows=30,
                        progress=lambda f, ps: progress.fraction("tracking", f),
-                       sampler=sampler if two_way else None)
+                       sampler=sampler if two_way else None,
+                       checkpoint=ckpt.callback(epoch, it) if ckpt else None,
+                       restore=restore)
         progress.close()
         if not two_way:
             break
@@ -423,6 +444,7 @@ def _run_once(case: Case, gap: float, progress: Progress, timings: dict, use_cac
         "flow_cached": cached, "navier_stokes": ns,
         "contacts": dict(result.stats),
         "two_way": iterations,
+        "resumed_from_window": resumed_from,
         "regime": {"numbers": reg.numbers, "decisions": {k: {"on": v[0], "why": v[1]}
                                                          for k, v in reg.decisions.items()}},
         **inj_info,

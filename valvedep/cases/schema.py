@@ -111,7 +111,7 @@ class NumericsCase:
     seed: int = _f(1, "int", 0, 2**63 - 1, "random seed")
     dt: float | str = _f(AUTO, "time", 0.0, 1.0, "tracking step; auto = a fraction of the transit time", lo_open=True, auto=True)
     transits: float = _f(3.0, None, 0.1, 1000.0, "simulated time in land transit times")
-    checkpoint_interval: float = _f(60.0, "time", 0.0, 1e6, "seconds between checkpoints (0: off)")
+    checkpoint_interval: float = _f(60.0, "time", 0.0, 1e6, "wall seconds between checkpoints (0: every window)")
 
 
 @dataclass(frozen=True)

@@ -64,12 +64,14 @@ class TrackResult:
 
 
 def track(tracker, model, injection: Injection, t_end: float, dt: float, n_windows: int,
-          progress=None, sampler=None) -> TrackResult:
+          progress=None, sampler=None, checkpoint=None, restore: dict | None = None) -> TrackResult:
     """Run the coupled loop to ``t_end`` in ``n_windows`` equal windows.
 
     Parcels join at the start of the window their birth falls in. ``progress(fraction, ps)``
     and ``sampler(ps, weight, window_duration)`` (e.g. the two-way drag estimate) are called
-    after every window.
+    after every window; so is ``checkpoint(state)`` with the complete loop state (a dict of
+    arrays, see :func:`loop_state`), and ``restore`` (such a state) resumes the loop after the
+    window it was taken at, with results identical to an uninterrupted run.
     """
     edges = np.linspace(0.0, t_end, n_windows + 1)
     ps = st.ParticleSet.create(np.zeros((0, 2)), diameter=np.zeros(0) + 1.0, density=1.0)
@@ -77,8 +79,17 @@ def track(tracker, model, injection: Injection, t_end: float, dt: float, n_windo
     dep_s, dep_tag = np.zeros(0), np.zeros(0, np.int64)
     log = []
     injected = 0
+    start = 0
+    if restore is not None:
+        ps = st.ParticleSet(**{f.name: np.array(restore["ps_" + f.name]) for f in fields(st.ParticleSet)})
+        weight, dep_s = np.array(restore["weight"]), np.array(restore["deposit_s"])
+        dep_tag = np.array(restore["deposit_tag"])
+        log = [np.array(restore["events"])]
+        injected, start = int(restore["injected"]), int(restore["window"]) + 1
+        if hasattr(model, "stats"):
+            model.stats.update({k: int(v) for k, v in restore["stats"].items()})
     initial_mass = injection.weight * injection.density * np.pi / 6 * injection.diameter**3
-    for w in range(n_windows):
+    for w in range(start, n_windows):
         t1 = edges[w + 1]
         born = (injection.birth < t1) | (w == n_windows - 1)
         born &= np.arange(len(injection.birth)) >= injected
@@ -104,11 +115,23 @@ def track(tracker, model, injection: Injection, t_end: float, dt: float, n_windo
             log.append(_log_rows(events, outcome, e_n, ps, model))
         if sampler is not None:
             sampler(ps, weight, t1 - edges[w])
+        if checkpoint is not None and w < n_windows - 1:
+            checkpoint(loop_state(w, ps, weight, dep_s, dep_tag, injected, log, model))
         if progress is not None:
             progress(t1 / t_end, ps)
     events = np.concatenate(log) if log else np.zeros(0, EVENT_LOG_DTYPE)
     return TrackResult(ps, weight, dep_s, dep_tag, events, float(initial_mass.sum()),
                        stats=dict(getattr(model, "stats", {})))
+
+
+def loop_state(window, ps, weight, dep_s, dep_tag, injected, log, model) -> dict:
+    """Everything :func:`track` needs to resume after ``window`` (plain arrays and ints)."""
+    state = {"ps_" + f.name: getattr(ps, f.name) for f in fields(st.ParticleSet)}
+    state.update(window=window, weight=weight, deposit_s=dep_s, deposit_tag=dep_tag,
+                 injected=injected,
+                 events=np.concatenate(log) if log else np.zeros(0, EVENT_LOG_DTYPE),
+                 stats=dict(getattr(model, "stats", {})))
+    return state
 
 
 def _book(events, outcome, ps, weight, mass_before, dep_s, dep_tag) -> None:
