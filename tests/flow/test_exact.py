@@ -38,3 +38,17 @@ def test_unknown_linear_solver():
     import scipy.sparse as sp
     with pytest.raises(InputError, match="linear solver"):
         solve_sparse(sp.eye(3, format="csr"), np.ones(3), method="magic")
+
+
+def test_fallback_without_pypardiso(monkeypatch):
+    """CI on a platform without pypardiso: ``auto`` falls back to SciPy and still works."""
+    from valvedep.flow import linsolve
+    monkeypatch.setattr(linsolve, "_pypardiso", None)
+    assert linsolve.default_method() == "spsolve"
+    assert "pardiso" not in linsolve.available_methods()
+    r = channel_study(U_bottom=0.5)
+    assert r["max_rel_error"] <= 1e-10
+    from valvedep.errors import InputError
+    import scipy.sparse as sp
+    with pytest.raises(InputError, match="pypardiso"):
+        solve_sparse(sp.eye(3, format="csr"), np.ones(3), method="pardiso")

@@ -1,11 +1,14 @@
 """The sparse direct solver of the Taylor–Hood systems, chosen deliberately.
 
-Choice (measured in ``benchmarks/flow.py``): Intel MKL PARDISO through ``pypardiso``
-(parallel supernodal LU with nested-dissection ordering) when it is installed — it is a
-dependency on x86_64 — and otherwise SciPy's SuperLU with the minimum-degree ordering of
-``AᵀA + A``-pattern ``MMD_AT_PLUS_A``, which suits the structurally symmetric saddle-point
-matrix far better than ``spsolve``'s default COLAMD column ordering. Both results are checked
-against ``spsolve`` to 1e-8 in the benchmark and the tests.
+Choice (measured in ``benchmarks/flow.py``, 2-core machine): Intel MKL PARDISO through
+``pypardiso`` (parallel supernodal LU, METIS nested-dissection ordering, weighted matching
+and scaling, which handle the zero pressure block) — a dependency on x86_64. At 149 k DOFs
+it solves the DFG Stokes system 4.3x faster than ``scipy.sparse.linalg.spsolve`` with the
+same solution to 5e-14; below ~30 k DOFs its fixed per-call cost makes it no faster, which
+does not matter there. Without pypardiso (other platforms) ``auto`` falls back to SciPy's
+SuperLU with its default COLAMD ordering (``spsolve``): we measured SuperLU with the
+``MMD_AT_PLUS_A`` ordering in symmetric mode, which is often advised for saddle-point
+matrices, and it was 5–170x *slower* here, so the fallback stays the default.
 """
 
 from __future__ import annotations
@@ -21,6 +24,15 @@ except Exception:  # ImportError, or MKL failing to load
 
 METHODS = ("auto", "pardiso", "superlu", "spsolve")
 
+_PARDISO = []
+
+
+def _pardiso_solver():
+    """One PARDISO handle per process (creating one searches for the MKL library, ~1 s)."""
+    if not _PARDISO:
+        _PARDISO.append(_pypardiso.PyPardisoSolver(mtype=11))
+    return _PARDISO[0]
+
 
 def available_methods() -> tuple[str, ...]:
     """Methods usable here (``pardiso`` only when pypardiso imports)."""
@@ -28,8 +40,8 @@ def available_methods() -> tuple[str, ...]:
 
 
 def default_method() -> str:
-    """``pardiso`` when available, else ``superlu``."""
-    return "pardiso" if _pypardiso is not None else "superlu"
+    """``pardiso`` when available, else ``spsolve`` (SuperLU, COLAMD)."""
+    return "pardiso" if _pypardiso is not None else "spsolve"
 
 
 def solve_sparse(A: sp.spmatrix, b: np.ndarray, method: str = "auto") -> np.ndarray:
@@ -40,7 +52,8 @@ def solve_sparse(A: sp.spmatrix, b: np.ndarray, method: str = "auto") -> np.ndar
     A : (n, n) sparse matrix
     b : (n,) float64
     method : {"auto", "pardiso", "superlu", "spsolve"}
-        ``auto`` is :func:`default_method`; ``spsolve`` is SciPy's default (the reference).
+        ``auto`` is :func:`default_method`; ``spsolve`` is SciPy's default (the reference);
+        ``superlu`` is SuperLU with the MMD(AᵀA + A) ordering (kept for comparison only).
 
     Returns
     -------
@@ -61,7 +74,7 @@ def solve_sparse(A: sp.spmatrix, b: np.ndarray, method: str = "auto") -> np.ndar
         # MKL defaults for real nonsymmetric matrices (mtype 11): METIS nested dissection,
         # scaling and weighted matching (robust for the zero pressure block), pivot
         # perturbation 1e-13 followed by iterative refinement.
-        solver = _pypardiso.PyPardisoSolver(mtype=11)
+        solver = _pardiso_solver()
         try:
             x = solver.solve(A, b)
         finally:

@@ -76,7 +76,7 @@ def solve(domain, fluid, drive, *, navier_stokes: bool = True, linear_solver: st
     navier_stokes : bool
         Steady Navier–Stokes (Newton, Reynolds continuation if needed); False: Stokes.
     linear_solver : str
-        ``auto`` (PARDISO if installed, else SuperLU with MMD ordering), ``pardiso``,
+        ``auto`` (PARDISO if installed, else SciPy spsolve), ``pardiso``,
         ``superlu`` or ``spsolve``.
     rtol : float
         Relative residual tolerance of Newton's method.
