@@ -77,7 +77,7 @@ def test_calibrate_writes_a_usable_file(capsys, tmp_path):
     (["calibrate", "/nonexistent.csv", "--out", "x.json"], "nonexistent"),
     (["verify", "nothing"], "nothing"),
     (["frobnicate"], "frobnicate"),
-    (["run"], "not available"),
+    (["run", "no-such-case.toml"], "no-such-case"),
 ])
 def test_user_errors_are_one_line_on_stderr_with_exit_code_2(capsys, argv, word):
     code, out, err = run(capsys, *argv)
