@@ -145,3 +145,21 @@ def test_debris_from_a_cleanliness_code_is_injected_and_conserved():
     assert s["injected"] == 340
     assert sum(s[k] for k in ("deposited", "agglomerated", "blocked", "escaped", "active",
                               "error")) == 340
+
+
+def test_zero_flow_is_pure_settling_onto_upward_facing_walls(tmp_path):
+    """No pressure drive: the suspension in the scene settles; every wall contact happens on a
+    wall that faces up (gravity is −y), and mass is conserved."""
+    out = tmp_path / "still"
+    s = run_case(tiny(drive={"pressure_drop": 0.0}, numerics={"particles": 150}), out_dir=out)
+    assert s["deposited"] > 0 and s["escaped"] == 0
+    parts = sum(s[f"{k}_mass_kg"] for k in ("deposited", "escaped", "blocked", "active"))
+    assert parts == pytest.approx(s["injected_mass_kg"], rel=1e-12)
+    with h5py.File(out / "results.h5") as f:
+        wall = f["events/kind"][:] == 1
+        vn = f["events/vn"][:][wall]
+        assert wall.sum() >= s["deposited"] and np.all(vn > 0)
+        status = f["particles/status"][:]
+        y_dep = f["particles/fate_pos"][:][status == st.DEPOSITED][:, 1]
+    floors = {0.0, 40e-6}            # chamber floor and the land top under the gap
+    assert all(min(abs(y - f) for f in floors) < 1e-9 for y in y_dep)

@@ -278,7 +278,8 @@ def _run_once(case: Case, gap: float, progress: Progress, timings: dict, use_cac
               epoch: int, ckpt=None, resume: bool = False) -> dict:
     from ..coupling.adjudicate import ContactModel
     from ..coupling.deposition import DepositionMap
-    from ..coupling.injection import inlet_profile, sample_inlet_positions
+    from ..coupling.injection import (inlet_profile, sample_inlet_positions,
+                                      sample_suspension_positions)
     from ..coupling.loop import Injection, track, trajectories
     from ..coupling.regimes import decide
     from ..coupling.risk import CRITICAL_BAND, RiskInputs, assess
@@ -311,26 +312,43 @@ def _run_once(case: Case, gap: float, progress: Progress, timings: dict, use_cac
     t0 = time.perf_counter()
     progress.stage("injecting particles")
     Q = abs(flow.flow_rate("inlet"))
-    residence = vol / Q if Q > 0 else math.inf
-    if not math.isfinite(residence):
-        raise CaseError("no flow through the scene (pressure_drop = 0 and no spool motion): "
-                        "nothing carries colloid into the clearance")
-    window = residence
-    t_end = case.numerics.transits * residence
+    still = not (Q > 1e-12 * vol)          # no through-flow: pure settling of a suspension
+    if still:
+        # the colloid suspended in the scene settles; time scale: the mass-median parcel
+        # crossing the chamber depth at its Stokes settling velocity
+        parcels, materials, inj_info = make_parcels(case, concentration, vol,
+                                                    case.geometry.chamber_depth, rng,
+                                                    case.numerics.particles)
+        d_ref = _mass_median(parcels)
+        v_settle = abs(parcels.density[0] - fluid.rho) * 9.80665 * d_ref**2 / (18.0 * fluid.mu)
+        if not (v_settle > 0 and case.physics.gravity):
+            raise CaseError("no flow and no settling (gravity off or neutrally buoyant "
+                            "colloid): nothing moves the colloid to a wall")
+        t_end = case.numerics.transits * case.geometry.chamber_depth / v_settle
+        window = t_end
+        fluid_volume = vol
+    else:
+        residence = vol / Q
+        window = residence
+        t_end = case.numerics.transits * residence
+        profile = inlet_profile(domain, lambda p: flow.evaluate(p)[0])
+        fluid_volume = Q * window
+        parcels, materials, inj_info = make_parcels(case, concentration, fluid_volume,
+                                                    profile.length, rng, case.numerics.particles)
     dt = t_end / 200.0 if case.numerics.dt == AUTO else float(case.numerics.dt)
-    profile = inlet_profile(domain, lambda p: flow.evaluate(p)[0])
-    fluid_volume = Q * window
-    parcels, materials, inj_info = make_parcels(case, concentration, fluid_volume,
-                                                profile.length, rng, case.numerics.particles)
     reg = decide(with_overrides(case, geometry={"gap": gap}), fluid.rho, fluid.mu,
                  float(parcels.density[0]), parcels.diameter, parcels.number, fluid_volume,
                  concentration)
     reg.decisions["navier_stokes"] = pre.decisions["navier_stokes"]
     for line in reg.lines():
         progress.stage(line)
-    pos = sample_inlet_positions(profile, 0.5 * parcels.diameter, rng)
+    if still:
+        pos = sample_suspension_positions(domain, 0.5 * parcels.diameter, rng)
+        births = np.zeros(len(pos))
+    else:
+        pos = sample_inlet_positions(profile, 0.5 * parcels.diameter, rng)
+        births = rng.uniform(0.0, window, len(pos))
     vel = flow.evaluate(pos)[0]
-    births = rng.uniform(0.0, window, len(pos))
     inj = Injection(pos, vel, parcels.diameter, parcels.density, parcels.material,
                     parcels.number, births)
     fa = flow.arrays
@@ -460,6 +478,15 @@ def _run_once(case: Case, gap: float, progress: Progress, timings: dict, use_cac
     return {"summary": summary, "flow": flow, "domain": domain, "fa": fa, "result": result,
             "map": dmap, "thickness": thickness, "risk": risk, "regime": reg, "gap": gap,
             "trajectories": traj, "materials": materials}
+
+
+def _mass_median(parcels) -> float:
+    """Mass-median diameter of weighted parcels, m."""
+    order = np.argsort(parcels.diameter)
+    m = (parcels.number * parcels.diameter**3)[order]
+    c = np.cumsum(m)
+    return float(parcels.diameter[order][np.searchsorted(c, 0.5 * c[-1])]) if c[-1] > 0 else \
+        float(np.median(parcels.diameter))
 
 
 def _gap_function(tracker):

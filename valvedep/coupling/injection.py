@@ -106,3 +106,46 @@ def injection_mass(concentration: float, flow_rate: float, window: float) -> flo
     if not (concentration >= 0 and math.isfinite(concentration)):
         raise InputError(f"concentration {concentration!r} kg/m3 must be >= 0")
     return concentration * abs(flow_rate) * window
+
+
+def _distance_to_segments(points: np.ndarray, segments: np.ndarray) -> np.ndarray:
+    """(n,) distance of each point to the nearest of the segments (m, 2, 2), m."""
+    a, b = segments[:, 0], segments[:, 1]
+    d = b - a
+    ll = np.maximum(np.einsum("mk,mk->m", d, d), 1e-300)
+    out = np.full(len(points), np.inf)
+    for start in range(0, len(points), 512):
+        p = points[start:start + 512]
+        t = np.clip(np.einsum("mk,nmk->nm", d, p[:, None, :] - a[None]) / ll, 0.0, 1.0)
+        c = a[None] + t[..., None] * d[None]
+        out[start:start + 512] = np.linalg.norm(p[:, None, :] - c, axis=2).min(axis=1)
+    return out
+
+
+def sample_suspension_positions(domain, radius: np.ndarray, rng: np.random.Generator):
+    """Positions (n, 2) uniform over the fluid volume (area × 2πr when axisymmetric), each at
+    least its radius from every wall: an initial suspension, for scenes without through-flow."""
+    v = domain.vertices[domain.triangles]
+    area = 0.5 * np.abs((v[:, 1, 0] - v[:, 0, 0]) * (v[:, 2, 1] - v[:, 0, 1])
+                        - (v[:, 1, 1] - v[:, 0, 1]) * (v[:, 2, 0] - v[:, 0, 0]))
+    if domain.axisymmetric:
+        area = area * v[:, :, 1].mean(axis=1)
+    p = area / area.sum()
+    n = len(radius)
+    pos = np.empty((n, 2))
+    todo = np.arange(n)
+    for _ in range(200):
+        if len(todo) == 0:
+            break
+        e = rng.choice(len(p), size=len(todo), p=p)
+        r1, r2 = rng.random(len(todo)), rng.random(len(todo))
+        flip = r1 + r2 > 1
+        r1[flip], r2[flip] = 1 - r1[flip], 1 - r2[flip]
+        x = v[e, 0] + r1[:, None] * (v[e, 1] - v[e, 0]) + r2[:, None] * (v[e, 2] - v[e, 0])
+        ok = _distance_to_segments(x, domain.wall_segments) > radius[todo] * (1 + 1e-3)
+        pos[todo[ok]] = x[ok]
+        todo = todo[~ok]
+    if len(todo):
+        raise InputError(f"{len(todo)} particles do not fit anywhere in the scene: lower the "
+                         f"largest size")
+    return pos
