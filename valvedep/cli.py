@@ -102,6 +102,32 @@ def _cmd_verify(args) -> int:
     return 0
 
 
+def _cmd_sweep(args) -> int:
+    import json
+    import sys
+    from .cases.library import resolve_case
+    from .cases.results import prepare_out_dir
+    from .cases.sweep import build_axes, format_table, run_sweep
+    from .report import _jsonable
+    case = resolve_case(args.case)
+    axes = build_axes(case, args.set)
+    out = args.out if args.out is not None else f"{case.output.dir}/{case.name}-sweep"
+    prepare_out_dir(out)   # a bad --out fails before any work
+    log = (lambda s: None) if args.quiet else (lambda s: print(f"valvedep: {s}", file=sys.stderr, flush=True))
+    res = run_sweep(case, axes, out, workers=args.workers, scheduler=args.scheduler,
+                    particles=args.particles, seed=args.seed, log=log)
+    print(format_table(res.axes, res.points, res.summaries, res.errors))
+    print(f"{len(res.points)} points ({res.ran} run now, {len(res.points) - res.ran} found in "
+          f"{res.out}) in {res.seconds:.1f} s")
+    for f in res.files:
+        print(f"wrote {f}")
+    if args.json:
+        print(json.dumps(_jsonable({"out": str(res.out), "points": len(res.points), "ran": res.ran,
+                                    "seconds": res.seconds, "files": [str(f) for f in res.files]}),
+                         allow_nan=False))
+    return 0
+
+
 def _positive_int(text: str) -> int:
     try:
         value = int(text)
@@ -145,6 +171,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None, help="destination file or folder for --copy")
     p.add_argument("--keys", action="store_true", help="every case key with default and range")
     p.set_defaults(func=_cmd_cases)
+
+    p = sub.add_parser("sweep", help="run a case over the Cartesian product of --set axes")
+    p.add_argument("case", help="case file or bundled case name")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUES", required=True,
+                   help="an axis: section.key=START:STOP:STEP (inclusive) or A,B,C; values as in "
+                        "case files ('1 mg/L', '2 um'); bare temperatures are deg C")
+    p.add_argument("--workers", type=_positive_int, default=1, help="local processes (default 1)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="Dask scheduler, e.g. tcp://127.0.0.1:8786 (needs valvedep[dask])")
+    p.add_argument("--out", default=None, help="sweep folder (default ./valvedep-out/CASE-sweep); "
+                                               "completed points found there are skipped")
+    p.add_argument("--particles", type=_positive_int, default=None, help="colloid parcels per point")
+    p.add_argument("--seed", type=_nonnegative_int, default=None,
+                   help="base seed (default the case's numerics.seed)")
+    p.add_argument("--json", action="store_true", help="print a JSON object as the last line")
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser("criterion", help="adhesion criterion of one particle-target pair")
     p.add_argument("--particle", required=True, metavar="MATERIAL:DIAMETER",

@@ -1,0 +1,282 @@
+"""Figures of the studies: sweep sensitivity plots, the accuracy Pareto plot, the C(T) model.
+
+``python -m valvedep.cases.study_figures colloid [PATH]`` draws the colloid generation model
+(default ``docs/img/colloid-model.png``).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..constants import ZERO_CELSIUS
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def _save(fig, path: Path) -> Path:
+    path = Path(path)
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
+    fig.savefig(tmp, dpi=120, format="png")
+    os.replace(tmp, path)
+    _plt().close(fig)
+    return path
+
+
+# --- how an axis is shown -------------------------------------------------------------------
+def _display(key: str, unit: str):
+    """(label, SI → display function) of an axis."""
+    if key == "fuel.temperature":
+        return "fuel temperature (°C)", lambda v: v - ZERO_CELSIUS
+    if unit == "kg/m3":
+        return f"{key} (mg/L)", lambda v: v * 1e3
+    if unit == "m":
+        return f"{key} (µm)", lambda v: v * 1e6
+    if unit == "Pa":
+        return f"{key} (MPa)", lambda v: v * 1e-6
+    return key + (f" ({unit})" if unit else ""), lambda v: v
+
+
+def _value_label(axis, v) -> str:
+    label, f = _display(axis.key, axis.unit)
+    unit = label.rsplit("(", 1)[-1].rstrip(")") if "(" in label else ""
+    value = f"{f(v):.4g}" if isinstance(v, (int, float)) and not isinstance(v, bool) else str(v)
+    return f"{axis.key.split('.')[-1]} = {value}" + (f" {unit}" if unit else "")
+
+
+def _num(v):
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        return math.nan
+    return x
+
+
+def _pick_axes(axes):
+    """The x axis (temperature if swept) and the others (series), numeric multi-valued first."""
+    multi = [a for a in axes if len(a.values) > 1]
+    numeric = [a for a in multi if all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                       for v in a.values)]
+    if not numeric:
+        return None, multi
+    x = next((a for a in numeric if a.key == "fuel.temperature"), numeric[0])
+    return x, [a for a in multi if a is not x]
+
+
+def sweep_figures(out: Path, case, axes, cols, rows) -> list[Path]:
+    """``sweep-lines.png`` (deposition rate, risk index and time to stick against the x axis,
+    one line per value of the other axes) and, for two swept axes, ``sweep-heatmap.png``."""
+    x, others = _pick_axes(axes)
+    if x is None:
+        return []
+    files = [_lines(out / "sweep-lines.png", case, x, others, rows)]
+    if len(others) == 1 and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                for v in others[0].values):
+        files.append(_heatmap(out / "sweep-heatmap.png", case, x, others[0], rows))
+    return files
+
+
+def _lookup(rows, fixed: dict, key: str, field: str):
+    for r in rows:
+        if all(r.get(k) == v for k, v in fixed.items()):
+            return _num(r.get(field))
+    return math.nan
+
+
+def _lines(path, case, x, others, rows) -> Path:
+    plt = _plt()
+    xlabel, xf = _display(x.key, x.unit)
+    xs = np.array([xf(v) for v in x.values])
+    fig, axs = plt.subplots(1, 3, figsize=(15, 4.6), constrained_layout=True)
+    combos = list(itertools.product(*(a.values for a in others))) or [()]
+    cmap = plt.get_cmap("viridis")
+    for k, combo in enumerate(combos):
+        fixed = {a.key: v for a, v in zip(others, combo)}
+        label = ", ".join(_value_label(a, v) for a, v in zip(others, combo)) or case.name
+        color = cmap(k / max(1, len(combos) - 1)) if len(combos) > 1 else "C0"
+        get = lambda f: np.array([_lookup(rows, {**fixed, x.key: xv}, x.key, f)  # noqa: E731
+                                  for xv in x.values])
+        rate, risk, tts = get("deposition_rate_kg_per_h"), get("risk_index"), get("time_to_stick_h")
+        pos = rate > 0
+        axs[0].plot(xs[pos], rate[pos], "o-", color=color, label=label)
+        if (~pos & np.isfinite(rate)).any():
+            axs[0].plot(xs[~pos & np.isfinite(rate)], np.full((~pos & np.isfinite(rate)).sum(),
+                        np.nan), "x", color=color)
+        axs[1].plot(xs, risk, "o-", color=color, label=label)
+        fin = np.isfinite(tts) & (tts > 0)
+        axs[2].plot(xs[fin], tts[fin], "o-", color=color, label=label)
+    axs[0].set_yscale("log")
+    axs[0].set_ylabel("deposition rate (kg/h)")
+    axs[0].set_title("deposited colloid mass per hour of service\n(points with none deposited left out)")
+    axs[1].set_ylabel("risk index R = 1 − Π(1 − r_k)")
+    axs[1].set_ylim(-0.03, 1.03)
+    axs[1].set_title(f"sticking risk over the {case.output.horizon_h:g} h horizon")
+    axs[2].set_yscale("log")
+    axs[2].set_ylabel("time to stick (h)")
+    axs[2].set_title("time to stick = min over mechanisms\n(infinite: nothing deposits, left out)")
+    for ax in axs:
+        ax.set_xlabel(xlabel)
+        ax.grid(True, which="both", alpha=0.3)
+    axs[1].legend(fontsize=8)
+    fig.suptitle(f"{case.name}: sweep over {x.key}" + (
+        f" at each {', '.join(a.key for a in others)}" if others else ""))
+    return _save(fig, path)
+
+
+def _heatmap(path, case, x, y, rows) -> Path:
+    """Cells on the grid of the swept values (ticks label the values; spacing not to scale)."""
+    plt = _plt()
+    from matplotlib.colors import LogNorm
+    xlabel, xf = _display(x.key, x.unit)
+    ylabel, yf = _display(y.key, y.unit)
+    xs = np.array([xf(v) for v in x.values], float)
+    ys = np.array([yf(v) for v in y.values], float)
+    ox, oy = np.argsort(xs), np.argsort(ys)
+    xv_sorted, yv_sorted = [x.values[i] for i in ox], [y.values[j] for j in oy]
+    grid = lambda f: np.array([[_lookup(rows, {x.key: xv, y.key: yv}, x.key, f)  # noqa: E731
+                                for xv in xv_sorted] for yv in yv_sorted])
+    risk, tts = grid("risk_index"), grid("time_to_stick_h")
+    fig, axs = plt.subplots(1, 2, figsize=(14, 1.6 + 0.9 * max(3, len(ys))), constrained_layout=True)
+    ex, ey = np.arange(len(xs) + 1) - 0.5, np.arange(len(ys) + 1) - 0.5
+    m = axs[0].pcolormesh(ex, ey, risk, vmin=0, vmax=1, cmap="magma_r", shading="flat")
+    fig.colorbar(m, ax=axs[0], label="risk index")
+    axs[0].set_title(f"risk index over the {case.output.horizon_h:g} h horizon")
+    fin = np.isfinite(tts) & (tts > 0)
+    if fin.any():
+        lo, hi = tts[fin].min(), tts[fin].max()
+        norm = LogNorm(vmin=lo, vmax=hi if hi > lo else lo * 10)
+        m2 = axs[1].pcolormesh(ex, ey, np.where(fin, tts, np.nan), norm=norm, cmap="viridis",
+                               shading="flat")
+        fig.colorbar(m2, ax=axs[1], label="time to stick (h)")
+    axs[1].set_title("time to stick (h); ∞: nothing deposits")
+    for j in range(len(ys)):
+        for i in range(len(xs)):
+            r, t = risk[j, i], tts[j, i]
+            if np.isfinite(r):
+                axs[0].text(i, j, f"{r:.2g}", ha="center", va="center", fontsize=7,
+                            color="w" if r > 0.5 else "k")
+            if not np.isnan(t):
+                axs[1].text(i, j, "∞" if not np.isfinite(t) else f"{t:.2g}", ha="center",
+                            va="center", fontsize=7, color="w" if fin[j, i] else "k")
+    for ax in axs:
+        ax.set_xticks(range(len(xs)), [f"{v:.4g}" for v in xs[ox]])
+        ax.set_yticks(range(len(ys)), [f"{v:.4g}" for v in ys[oy]])
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
+    fig.suptitle(f"{case.name}: sticking risk over {x.key} × {y.key}")
+    return _save(fig, path)
+
+
+# --- accuracy --------------------------------------------------------------------------------
+def pareto_figure(path, records: list[dict], case_name: str) -> Path:
+    """Relative error against run time, one panel per quantity of interest, one line per knob."""
+    plt = _plt()
+    qois = list(dict.fromkeys(r["qoi"] for r in records))
+    fig, axs = plt.subplots(1, len(qois), figsize=(5 * len(qois), 4.4), constrained_layout=True)
+    axs = np.atleast_1d(axs)
+    for ax, q in zip(axs, qois):
+        for k, knob in enumerate(dict.fromkeys(r["knob"] for r in records)):
+            rs = [r for r in records if r["qoi"] == q and r["knob"] == knob and not r["reference"]]
+            if not rs:
+                continue
+            t = np.array([r["seconds"] for r in rs])
+            e = np.array([abs(r["rel_error"]) for r in rs])
+            floor = 1e-6
+            ax.plot(t, np.maximum(e, floor), "o-", color=f"C{k}", label=knob)
+            for r, ti, ei in zip(rs, t, e):
+                ax.annotate(str(r["level"]), (ti, max(ei, floor)), fontsize=7,
+                            textcoords="offset points", xytext=(3, 3))
+            ci = [r for r in rs if r.get("ci95") is not None and r["value"]]
+            for r in ci:
+                half = r["ci95"] / abs(r["value"]) if r["value"] else 0
+                ax.plot([r["seconds"]] * 2, [max(floor, 1e-3 * half), half], color=f"C{k}",
+                        alpha=0.25, lw=4)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("run time (s)")
+        ax.set_ylabel("|relative error| against the finest level")
+        ax.set_title(q)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(f"{case_name}: error against run time (bars: 95 % Monte Carlo half-width "
+                 f"relative to the value; errors below 1e-6 drawn at 1e-6)")
+    return _save(fig, path)
+
+
+# --- colloid model ---------------------------------------------------------------------------
+OBSERVATIONS = ((60.0, "no visible change"), (80.0, "no visible change"),
+                (100.0, "faint yellow: colloid formed"), (120.0, "distinctly yellow: substantial"))
+
+
+def colloid_figure(path, model=None, heating_time: float = 8 * 3600.0) -> Path:
+    """C(T, t) after ``heating_time`` against temperature, with the observations marked."""
+    from .colloid import ColloidGeneration
+    plt = _plt()
+    model = model or ColloidGeneration()
+    T_c = np.linspace(40.0, 200.0, 321)
+    T = T_c + ZERO_CELSIUS
+    fig, axs = plt.subplots(1, 2, figsize=(13, 4.8), constrained_layout=True)
+    hours = heating_time / 3600.0
+    for ax, log in zip(axs, (False, True)):
+        for h, style in ((hours / 2, ":"), (hours, "-"), (hours * 2, "--")):
+            c = model.concentration(T, h * 3600.0) * 1e3
+            formed = model.rate(T) * h * 3600.0 * 1e3
+            if log:
+                ax.plot(T_c, formed, style, color="C0", label=f"formed k(T)·t, {h:g} h")
+            else:
+                ax.plot(T_c, c, style, color="C0", lw=2 if h == hours else 1,
+                        label=f"visible C(T, {h:g} h)")
+        if log:
+            ax.axhline(model.threshold * 1e3, color="C3", lw=1,
+                       label=f"visibility threshold C* = {model.threshold * 1e3:g} mg/L")
+    c_obs = model.concentration(np.array([t for t, _ in OBSERVATIONS]) + ZERO_CELSIUS, heating_time) * 1e3
+    f_obs = model.rate(np.array([t for t, _ in OBSERVATIONS]) + ZERO_CELSIUS) * heating_time * 1e3
+    marks = {"no visible change": ("o", "w"), "faint yellow: colloid formed": ("s", "gold"),
+             "distinctly yellow: substantial": ("D", "darkorange")}
+    for (t, what), c, fo in zip(OBSERVATIONS, c_obs, f_obs):
+        mk, fc = marks[what]
+        for ax, yv in ((axs[0], c), (axs[1], fo)):
+            ax.plot(t, yv, mk, ms=9, mfc=fc, mec="k", zorder=5)
+        axs[0].annotate(f"{t:g} °C: {what}\n(model {c:.2g} mg/L)", (t, c), fontsize=7,
+                        textcoords="offset points", xytext=(-10, 18 + 12 * (t == 120)),
+                        ha="right" if t > 100 else "left")
+    for what, (mk, fc) in marks.items():
+        axs[0].plot([], [], mk, mfc=fc, mec="k", label=f"observed (8 h): {what}")
+    axs[0].set_ylabel("visible colloid concentration (mg/L)")
+    axs[0].set_ylim(-1, max(40.0, c_obs.max() * 3))
+    axs[0].set_title(f"C(T, t) = max(0, k0·exp(−Ea/RT)·t − C*), Ea = "
+                     f"{model.activation_energy / 1e3:g} kJ/mol")
+    axs[1].set_yscale("log")
+    axs[1].set_ylabel("colloid formed (mg/L)")
+    axs[1].set_title("formed amount against the visibility threshold (log scale)")
+    for ax in axs:
+        ax.set_xlabel("fuel temperature (°C)")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7, loc="upper left")
+    fig.suptitle("Colloid generation in heated RP-3 (observations: Zhang et al. 2025, 8 h in air)")
+    return _save(fig, path)
+
+
+def main(argv=None) -> int:
+    import sys
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0] != "colloid":
+        print("usage: python -m valvedep.cases.study_figures colloid [PATH]", file=sys.stderr)
+        return 2
+    path = Path(argv[1] if len(argv) > 1 else "docs/img/colloid-model.png")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    print(f"wrote {colloid_figure(path)}")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

@@ -1,0 +1,593 @@
+"""Parameter sweeps: the Cartesian product of ``--set KEY=VALUES`` axes, each point a full run.
+
+``valvedep sweep CASE --set fuel.temperature=60:160:10 --set colloid.concentration=1e-4,1e-3``
+
+Axes
+    ``section.key=START:STOP:STEP`` (inclusive; a unit may follow any of the three numbers, the
+    same unit for all, e.g. ``60:160:10 C`` or ``2 um:4 um:0.5``) or ``section.key=A,B,C``
+    (each item as a case file would have it: ``1 mg/L``, ``auto``, ``true``). Bare numbers are
+    SI as in case files, except temperatures, which on the command line are °C when bare
+    (``60:160:10`` is 60 … 160 °C). A key given with one value is a fixed override.
+Seeds
+    Point ``p`` runs with ``numerics.seed = point_seed(base_seed, p)``, a hash of the base seed
+    and the point's SI values: the results do not depend on the worker count or the order.
+Execution
+    In this process (``workers=1``), in local processes (``workers=N``,
+    :class:`concurrent.futures.ProcessPoolExecutor`), or on a Dask distributed cluster
+    (``scheduler="tcp://host:port"``, the optional extra ``valvedep[dask]``). Points that share a
+    flow state (geometry, drive, fuel, mesh) are released one after another so that the flow
+    is solved once and read from the on-disk cache by the others.
+Resuming
+    Each completed point is stored atomically as ``DIR/points/<id>.json`` (``id`` a hash of the
+    point's full case and seed); a sweep started again on the same DIR skips those points.
+Outputs in DIR
+    ``sweep.csv`` (one row a point: the axes in SI, the seed, the point id, ``failure`` (empty,
+    or why the point failed), then every scalar summary field),
+    ``sweep.h5`` (the same columns, plus each numeric field on the axis grid) and the figures of
+    :mod:`valvedep.cases.study_figures`.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import itertools
+import json
+import math
+import os
+import re
+import time
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from .. import __version__
+from ..errors import CaseError, ValvedepError
+from .schema import _SECTION_TYPES, AUTO, Case, with_overrides
+
+MAX_POINTS = 10_000
+_NUM = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
+# columns left out of comparisons of two sweeps (they measure the machine, not the physics)
+TIMING_COLUMNS = ("seconds", "flow_cached")
+
+
+class SweepError(ValvedepError):
+    """A sweep that cannot start (no scheduler, no dask) or whose points failed."""
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One ``--set`` axis: the case key, the values as written (for the case) and in SI."""
+
+    key: str
+    texts: tuple            # values as a case file accepts them ("60 C", "1e-3", True)
+    values: tuple           # SI values after validation (floats, ints, bools, strings)
+    unit: str               # SI unit of the values ("" if none)
+
+    @property
+    def section(self) -> str:
+        return self.key.split(".", 1)[0]
+
+    @property
+    def name(self) -> str:
+        return self.key.split(".", 1)[1]
+
+
+def _field_of(key: str):
+    if "." not in key:
+        raise CaseError(f"--set {key!r}: the key must be section.key, e.g. fuel.temperature; "
+                        f"sections: {', '.join(_SECTION_TYPES)}")
+    section, name = key.split(".", 1)
+    if section not in _SECTION_TYPES:
+        raise CaseError(f"--set: unknown section {section!r} in key {key!r}; allowed: "
+                        f"{', '.join(_SECTION_TYPES)}")
+    known = {f.name: f for f in fields(_SECTION_TYPES[section])}
+    if name not in known:
+        raise CaseError(f"--set: unknown key {key}; allowed in [{section}]: {', '.join(known)}")
+    return known[name]
+
+
+def _unit_of(f) -> str:
+    from .schema import _si_unit
+    return _si_unit(f.metadata["kind"]) if f.metadata["kind"] else ""
+
+
+def _split_number(text: str, key: str) -> tuple[float, str]:
+    m = _NUM.match(text)
+    if not m:
+        raise CaseError(f"--set {key}: {text!r} is not a number (with an optional unit)")
+    return float(m.group(1)), m.group(2)
+
+
+def _item(text: str, f, key: str):
+    """One list item as a case file would hold it (string with unit, number, bool)."""
+    kind, md = f.metadata["kind"], f.metadata
+    t = text.strip()
+    if not t:
+        raise CaseError(f"--set {key}: empty value in the list")
+    if md["auto"] and t.lower() == AUTO:
+        return AUTO
+    if kind == "bool":
+        if t.lower() not in ("true", "false"):
+            raise CaseError(f"--set {key}: {t!r} must be true or false"
+                            + (" or auto" if md["auto"] else ""))
+        return t.lower() == "true"
+    if kind == "int":
+        try:
+            return int(t)
+        except ValueError:
+            raise CaseError(f"--set {key}: {t!r} must be an integer") from None
+    if kind == "str" or (kind is None and isinstance(f.default, str)):
+        return t
+    number, unit = _split_number(t, key)
+    if kind == "temperature" and not unit:
+        return f"{number:.12g} C"          # bare temperatures on the command line are °C
+    if unit:
+        if kind is None:
+            raise CaseError(f"--set {key}: {t!r} must be a plain number (no unit)")
+        return f"{number:.12g} {unit}"
+    return number
+
+
+def _range(spec: str, f, key: str) -> list:
+    parts = spec.split(":")
+    if len(parts) != 3:
+        raise CaseError(f"--set {key}={spec}: a range is START:STOP:STEP (three numbers)")
+    nums, units = [], set()
+    for p in parts:
+        v, u = _split_number(p, key)
+        nums.append(v)
+        if u:
+            units.add(u)
+    if len(units) > 1:
+        raise CaseError(f"--set {key}={spec}: one unit for the whole range, got {', '.join(sorted(units))}")
+    kind = f.metadata["kind"]
+    if kind in ("bool", "str") or (kind is None and isinstance(f.default, str)):
+        raise CaseError(f"--set {key}={spec}: a range needs a numeric key; give a list (A,B)")
+    unit = units.pop() if units else ""
+    if unit and kind in (None, "int"):
+        raise CaseError(f"--set {key}={spec}: {key} takes plain numbers, not {unit!r}")
+    start, stop, step = nums
+    if not (math.isfinite(start) and math.isfinite(stop) and math.isfinite(step)) or step <= 0:
+        raise CaseError(f"--set {key}={spec}: STEP must be a positive number")
+    if stop < start:
+        raise CaseError(f"--set {key}={spec}: STOP must not be below START")
+    n = int(math.floor((stop - start) / step * (1 + 1e-12) + 1e-9)) + 1
+    if n > MAX_POINTS:
+        raise CaseError(f"--set {key}={spec}: {n} values, more than {MAX_POINTS}")
+    if kind == "int":
+        if not all(float(x).is_integer() for x in nums):
+            raise CaseError(f"--set {key}={spec}: {key} is an integer: START, STOP, STEP must be whole")
+        return [int(start) + k * int(step) for k in range(n)]
+    values = [float(f"{start + k * step:.12g}") for k in range(n)]
+    if kind == "temperature" and not unit:
+        unit = "C"
+    return [f"{v:.12g} {unit}" if unit else v for v in values]
+
+
+def parse_axis(text: str) -> tuple[str, list]:
+    """``"section.key=SPEC"`` → (key, values as a case file holds them). Raises CaseError."""
+    if "=" not in text:
+        raise CaseError(f"--set {text!r}: expected KEY=VALUES, e.g. fuel.temperature=60:160:10")
+    key, spec = (s.strip() for s in text.split("=", 1))
+    f = _field_of(key)
+    if not spec:
+        raise CaseError(f"--set {key}=: no values given")
+    if ":" in spec and "," not in spec:
+        return key, _range(spec, f, key)
+    return key, [_item(t, f, key) for t in spec.split(",")]
+
+
+def build_axes(case: Case, specs: list[str]) -> list[Axis]:
+    """Parse and validate every ``--set`` (each value is checked against the case schema)."""
+    axes, seen = [], set()
+    for spec in specs:
+        key, texts = parse_axis(spec)
+        if key in seen:
+            raise CaseError(f"--set {key} is given twice; give all its values once (A,B,C)")
+        seen.add(key)
+        section, name = key.split(".", 1)
+        values = []
+        for t in texts:
+            try:
+                c = with_overrides(case, **{section: {name: t}})
+            except CaseError as exc:
+                raise CaseError(f"--set {spec.strip()}: {exc}") from None
+            values.append(getattr(getattr(c, section), name))
+        if len(set(map(repr, values))) != len(values):
+            raise CaseError(f"--set {key}: repeated value in {texts}")
+        axes.append(Axis(key, tuple(texts), tuple(values), _unit_of(_field_of(key))))
+    if not axes:
+        raise CaseError("a sweep needs at least one --set KEY=VALUES axis")
+    n = math.prod(len(a.values) for a in axes)
+    if n > MAX_POINTS:
+        raise CaseError(f"the sweep has {n} points, more than {MAX_POINTS}")
+    return axes
+
+
+# --- points -------------------------------------------------------------------------------
+def _canonical(point: dict) -> str:
+    return json.dumps({k: point[k] for k in sorted(point)}, sort_keys=True, default=repr)
+
+
+def point_seed(base_seed: int, point: dict) -> int:
+    """The seed of one sweep point: a hash of the base seed and the point's SI values."""
+    h = hashlib.sha256(f"{int(base_seed)}|{_canonical(point)}".encode()).digest()
+    return int.from_bytes(h[:8], "little") & (2**63 - 1)
+
+
+@dataclass(frozen=True)
+class Point:
+    index: int
+    values: dict            # key → SI value
+    case: Case              # the base case with the axes applied and the point's seed
+    seed: int
+    id: str
+
+    @property
+    def flow_group(self) -> str:
+        """Points with equal flow state share one flow solve (the runner's cache)."""
+        c = self.case
+        doc = {"g": asdict(c.geometry), "d": asdict(c.drive), "f": asdict(c.fuel),
+               "cells": c.numerics.cells_across_gap, "ns": c.physics.navier_stokes}
+        return hashlib.sha256(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()
+
+
+def make_points(case: Case, axes: list[Axis], particles: int | None = None,
+                seed: int | None = None) -> list[Point]:
+    """Every point of the grid (last axis fastest), each a validated case with its seed."""
+    base = with_overrides(case, output={"figures": False})
+    if particles is not None:
+        base = with_overrides(base, numerics={"particles": particles})
+    base_seed = base.numerics.seed if seed is None else int(seed)
+    points = []
+    for k, combo in enumerate(itertools.product(*(range(len(a.values)) for a in axes))):
+        over: dict[str, dict] = {}
+        values = {}
+        for a, j in zip(axes, combo):
+            over.setdefault(a.section, {})[a.name] = a.texts[j]
+            values[a.key] = a.values[j]
+        c = with_overrides(base, **over)
+        s = point_seed(base_seed, values)
+        c = with_overrides(c, numerics={"seed": s})
+        doc = {k2: v for k2, v in asdict(c).items() if k2 not in ("source", "name")}
+        pid = hashlib.sha256((json.dumps(doc, sort_keys=True, default=repr) + __version__)
+                             .encode()).hexdigest()[:16]
+        points.append(Point(k, values, c, s, pid))
+    return points
+
+
+def run_point(case: Case) -> dict:
+    """One sweep point: a full :func:`run_case` (no per-point files). Module-level: picklable."""
+    from .runner import run_case
+    return run_case(case, write=False, use_cache=True)
+
+
+def _worker_init(threads: int) -> None:
+    try:
+        import numba
+        numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+    except Exception:  # pragma: no cover - thread count is an optimisation only
+        pass
+
+
+# --- storing points -----------------------------------------------------------------------
+def _plain(obj):
+    if isinstance(obj, dict):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    if hasattr(obj, "item") and callable(obj.item):
+        return obj.item()
+    return obj
+
+
+def _write_json(path: Path, obj) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(json.dumps(_plain(obj), indent=1) + "\n", encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def load_done(out: Path, point: Point) -> dict | None:
+    """The stored summary of ``point`` if a previous sweep completed it, else None."""
+    path = out / "points" / f"{point.id}.json"
+    if not path.is_file():
+        return None
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None          # a damaged file: the point runs again
+    if doc.get("id") != point.id or doc.get("seed") != point.seed or "summary" not in doc:
+        return None
+    return doc["summary"]
+
+
+def _store(out: Path, point: Point, summary: dict) -> None:
+    _write_json(out / "points" / f"{point.id}.json",
+                {"id": point.id, "index": point.index, "seed": point.seed,
+                 "point": point.values, "summary": summary})
+
+
+# --- execution ----------------------------------------------------------------------------
+class _Deferred:
+    """A point to run in this process when its result is asked for."""
+
+    def __init__(self, case):
+        self.case = case
+
+    def result(self):
+        return run_point(self.case)
+
+
+class _Inline:
+    """Runs the points one after another in this process (workers = 1), in submission order."""
+
+    def submit(self, case):
+        return _Deferred(case)
+
+    def wait_one(self, pending):
+        return [next(iter(pending))]
+
+    def close(self):
+        pass
+
+
+class _Processes:
+    def __init__(self, workers: int):
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor
+        threads = max(1, (os.cpu_count() or 1) // workers)
+        # spawn: a forked copy of a process with numba / MKL thread pools can deadlock
+        self.pool = ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"),
+                                        initializer=_worker_init, initargs=(threads,))
+
+    def submit(self, case):
+        return self.pool.submit(run_point, case)
+
+    def wait_one(self, pending):
+        from concurrent.futures import FIRST_COMPLETED, wait
+        done, _ = wait(pending, return_when=FIRST_COMPLETED)
+        return list(done)
+
+    def close(self, cancel: bool = False):
+        self.pool.shutdown(wait=not cancel, cancel_futures=cancel)
+
+
+class _Dask:
+    def __init__(self, address: str):
+        try:
+            from distributed import Client
+        except ImportError:
+            raise SweepError("--scheduler needs dask distributed, the optional extra: "
+                             "pip install 'valvedep[dask]'") from None
+        if not re.match(r"^[a-z]+://[^\s/]+:\d+$", address):
+            raise SweepError(f"--scheduler {address!r}: expected an address like tcp://host:8786")
+        try:
+            self.client = Client(address, timeout=10, set_as_default=False)
+        except (OSError, TimeoutError) as exc:
+            raise SweepError(f"--scheduler {address}: cannot connect to a Dask scheduler "
+                             f"({type(exc).__name__}: {exc})") from None
+
+        from distributed import as_completed
+        self.completed = as_completed(loop=self.client.loop)
+
+    def submit(self, case):
+        fut = self.client.submit(run_point, case, pure=False)
+        self.completed.add(fut)
+        return fut
+
+    def wait_one(self, pending):
+        return [next(self.completed)]
+
+    def close(self, cancel: bool = False):
+        self.client.close()
+
+
+def _executor(workers: int, scheduler: str | None):
+    if scheduler:
+        if workers != 1:
+            raise SweepError("--workers and --scheduler are alternatives: the Dask cluster "
+                             "decides its own workers")
+        return _Dask(scheduler)
+    if workers < 1:
+        raise SweepError(f"--workers {workers}: must be at least 1")
+    return _Inline() if workers == 1 else _Processes(workers)
+
+
+@dataclass
+class SweepResult:
+    out: Path
+    axes: list
+    points: list
+    summaries: list          # per point: summary dict, or None (failed)
+    errors: dict             # point index → message
+    ran: int                 # points run now (the others were found in DIR)
+    seconds: float
+    files: list
+
+
+def run_sweep(case: Case, axes: list[Axis], out, workers: int = 1, scheduler: str | None = None,
+              particles: int | None = None, seed: int | None = None,
+              log: Callable[[str], None] | None = None, figures: bool = True) -> SweepResult:
+    """Run every point not already in ``out``; write sweep.csv, sweep.h5 and the figures."""
+    from .results import prepare_out_dir
+    t0 = time.perf_counter()
+    log = log or (lambda s: None)
+    points = make_points(case, axes, particles, seed)
+    out = prepare_out_dir(Path(out))
+    (out / "points").mkdir(exist_ok=True)
+    summaries: list[dict | None] = [load_done(out, p) for p in points]
+    todo = [p for p, s in zip(points, summaries) if s is None]
+    log(f"sweep of {case.name}: {len(points)} points, {len(points) - len(todo)} already in {out}, "
+        f"{len(todo)} to run")
+    errors: dict[int, str] = {}
+    if todo:
+        ex = _executor(workers, scheduler)
+        try:
+            _drive(ex, todo, out, summaries, errors, log, len(points))
+        except KeyboardInterrupt:
+            if hasattr(ex, "pool"):
+                ex.close(cancel=True)
+            raise
+        ex.close()
+    files = write_outputs(out, case, axes, points, summaries, errors, figures=figures)
+    res = SweepResult(out, axes, points, summaries, errors, len(todo), time.perf_counter() - t0, files)
+    if errors:
+        first = min(errors)
+        raise SweepError(f"{len(errors)} of {len(points)} sweep points failed (first: point "
+                         f"{_describe(points[first].values, axes)}: {errors[first]}); the others "
+                         f"are in {out}/sweep.csv; run the sweep again to retry the failed ones")
+    return res
+
+
+def _drive(ex, todo, out, summaries, errors, log, n_total):
+    """Release one point per flow group first, the rest of a group once its flow is solved."""
+    groups: dict[str, list] = {}
+    for p in todo:
+        groups.setdefault(p.flow_group, []).append(p)
+    pending = {}
+    for g in groups.values():
+        p = g.pop(0)
+        pending[ex.submit(p.case)] = p
+    done_count = n_total - len(todo)
+    while pending:
+        for fut in ex.wait_one(pending):
+            p = pending.pop(fut)
+            try:
+                summary = fut.result()
+            except Exception as exc:  # noqa: BLE001 - one failed point does not stop the others
+                msg = " ".join(str(exc).split()) or type(exc).__name__
+                errors[p.index] = msg if isinstance(exc, ValvedepError) else f"{type(exc).__name__}: {msg}"
+                log(f"point {p.index + 1}/{n_total} FAILED: {errors[p.index]}")
+            else:
+                summaries[p.index] = summary
+                _store(out, p, summary)
+                done_count += 1
+                log(f"point {p.index + 1}/{n_total} done ({done_count}/{n_total}): "
+                    f"{_describe(p.values)} -> deposition {summary['deposition_rate_kg_per_h']:.4g} "
+                    f"kg/h, risk {summary['risk_index']:.3g} ({summary['seconds']:.1f} s)")
+            for q in groups.pop(p.flow_group, []):     # the group's flow is now cached
+                pending[ex.submit(q.case)] = q
+
+
+def _describe(values: dict, axes=None) -> str:
+    return ", ".join(f"{k}={_fmt_si(v)}" for k, v in values.items())
+
+
+def _fmt_si(v) -> str:
+    return f"{v:.6g}" if isinstance(v, float) else str(v)
+
+
+# --- tables -------------------------------------------------------------------------------
+def flatten(summary: dict, prefix: str = "") -> dict:
+    """Scalar fields of a run summary with dotted names (lists of numbers by index)."""
+    out = {}
+    for k, v in summary.items():
+        name = f"{prefix}{k}"
+        if name in ("out_dir", "epochs") or k == "why":
+            continue
+        if isinstance(v, dict):
+            out.update(flatten(v, name + "."))
+        elif isinstance(v, (list, tuple)):
+            if all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v):
+                out.update({f"{name}.{j}": x for j, x in enumerate(v)})
+        elif isinstance(v, (bool, int, float, str)) or v is None:
+            out[name] = v
+    return out
+
+
+def table(axes, points, summaries, errors) -> tuple[list[str], list[dict]]:
+    """Column names and rows (dicts) of the sweep, in grid order."""
+    cols = [a.key for a in axes] + ["seed", "point_id", "failure"]
+    rows = []
+    for p, s in zip(points, summaries):
+        row = {**p.values, "seed": p.seed, "point_id": p.id, "failure": errors.get(p.index, "")}
+        if s is not None:
+            flat = flatten(s)
+            for k in flat:
+                if k not in cols:
+                    cols.append(k)
+            row.update(flat)
+        rows.append(row)
+    return cols, rows
+
+
+def read_csv(path) -> list[dict]:
+    with open(path, newline="", encoding="utf-8") as fh:
+        return list(csv.DictReader(fh))
+
+
+def write_outputs(out: Path, case, axes, points, summaries, errors, figures=True) -> list[Path]:
+    cols, rows = table(axes, points, summaries, errors)
+    files = [out / "sweep.csv", out / "sweep.h5"]
+    tmp = out / f".sweep.csv.{os.getpid()}.tmp"
+    with open(tmp, "w", newline="", encoding="utf-8") as fh:
+        w = csv.DictWriter(fh, fieldnames=cols, restval="", extrasaction="ignore")
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in r.items()})
+    os.replace(tmp, files[0])
+    _write_h5(files[1], case, axes, cols, rows)
+    if figures:
+        from .study_figures import sweep_figures
+        files += sweep_figures(out, case, axes, cols, rows)
+    return files
+
+
+def _column(rows, c):
+    vals = [r.get(c) for r in rows]
+    present = [v for v in vals if v is not None and v != ""]
+    if present and all(isinstance(v, (int, float)) for v in present):
+        return np.array([float(v) if v is not None and v != "" else np.nan for v in vals])
+    return np.array(["" if v is None else str(v) for v in vals], dtype=object)
+
+
+def _write_h5(path: Path, case, axes, cols, rows) -> None:
+    import h5py
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    shape = tuple(len(a.values) for a in axes)
+    with h5py.File(tmp, "w") as f:
+        f.attrs["case_name"] = case.name
+        f.attrs["case_toml"] = case.source or ""
+        f.attrs["valvedep_version"] = __version__
+        f.attrs["base_seed"] = int(case.numerics.seed)
+        f.attrs["axes"] = json.dumps([{"key": a.key, "values": _plain(list(a.values)),
+                                       "unit": a.unit} for a in axes], default=repr)
+        g = f.create_group("axes")
+        for a in axes:
+            col = _column([{a.key: v} for v in a.values], a.key)
+            g.create_dataset(a.key, data=col if col.dtype != object else col.astype("S"))
+            g[a.key].attrs["unit"] = a.unit
+        pts = f.create_group("points")
+        grid = f.create_group("grid")
+        grid.attrs["shape"] = shape
+        grid.attrs["axes"] = json.dumps([a.key for a in axes])
+        for c in cols:
+            col = _column(rows, c)
+            if col.dtype == object:
+                pts.create_dataset(c, data=np.array(col, dtype=h5py.string_dtype()))
+            else:
+                pts.create_dataset(c, data=col)
+                grid.create_dataset(c, data=col.reshape(shape))
+    os.replace(tmp, path)
+
+
+def format_table(axes, points, summaries, errors) -> str:
+    """A readable table of the sweep for the terminal."""
+    head = [a.key + (f" ({a.unit})" if a.unit else "") for a in axes] + [
+        "deposition kg/h", "risk index", "time to stick h", "leakage mL/min", "s"]
+    lines = []
+    for p, s in zip(points, summaries):
+        cells = [_fmt_si(p.values[a.key]) for a in axes]
+        if s is None:
+            cells += ["failed: " + errors.get(p.index, "?")] + [""] * 4
+        else:
+            cells += [f"{s['deposition_rate_kg_per_h']:.4g}", f"{s['risk_index']:.3g}",
+                      f"{s['time_to_stick_h']:.4g}", f"{s['leakage_m3_per_s'] * 6e7:.4g}",
+                      f"{s['seconds']:.1f}"]
+        lines.append(cells)
+    widths = [max(len(h), *(len(r[i]) for r in lines)) for i, h in enumerate(head)]
+    fmt = lambda r: "  ".join(c.rjust(w) for c, w in zip(r, widths))  # noqa: E731
+    return "\n".join([fmt(head), "-" * len(fmt(head))] + [fmt(r) for r in lines])
