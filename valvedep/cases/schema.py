@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import CaseError, InputError, UnitError
+from ..flow.fuel import T_MAX as FUEL_T_MAX, T_MIN as FUEL_T_MIN
 from ..units import parse_quantity
 
 AUTO = "auto"
@@ -57,7 +58,7 @@ class DriveCase:
 @dataclass(frozen=True)
 class FuelCase:
     name: str = _f("RP-3", doc="fuel (RP-3 / Jet A correlation)", choices=("RP-3", "Jet A", "Jet A-1"))
-    temperature: float = _f(393.15, "temperature", 233.15, 473.15, "fuel temperature (-40 to 200 C)")
+    temperature: float = _f(393.15, "temperature", FUEL_T_MIN, FUEL_T_MAX, "fuel temperature (-40 to 200 C)")
 
 
 @dataclass(frozen=True)
