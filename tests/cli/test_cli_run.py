@@ -67,6 +67,7 @@ def test_bad_run_flags(capsys, tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("x")
     for argv, word in ((["run", "--out", str(blocker)], "not a folder"),
+                       (["run", "--out", "/proc/valvedep-out"], "cannot write"),
                        (["run", "no-such-case"], "no-such-case"),
                        (["run", "--particles", "0"], "--particles"),
                        (["run", "--seed", "x"], "--seed")):
