@@ -12,8 +12,9 @@ section (``--scale 1`` shows what dense packing costs). Colloids of 0.5–2.5 µ
 at the inlet, so the population stays constant. All forces on (Schiller–Naumann, gravity, added mass,
 pressure gradient, near-wall drag), size exclusion and particle–particle contacts on; every
 contact is adjudicated as a rebound (e_n = 0.5) by a vectorised callback, like the coupling
-layer would. dt is chosen so that a particle at the mean gap speed crosses about one element
-per step.
+layer would. dt is chosen so that a particle at the mean gap speed crosses about half an element
+per step (one sub-step per step: the mean sub-steps per particle-step is printed). Every ten
+steps the set is put in element order (``Tracker.reorder``), as a long run would.
 
 Measured in the same run:
 * particle-steps per second with 1 thread and with all threads (numba prange);
@@ -38,7 +39,7 @@ import numpy as np
 
 from valvedep.particles import analytic_fields as af
 from valvedep.particles import state as st
-from valvedep.particles.collisions import REBOUND, build_cells, pair_candidates
+from valvedep.particles.collisions import REBOUND, build_cells, gather_chords, pair_candidates
 from valvedep.particles.state import ParticleSet
 from valvedep.particles.tracker import Tracker, TrackerOptions
 
@@ -100,7 +101,9 @@ def run_steps(tr, ps, nsteps, dt, rng):
     t = float(ps.time.max())
     psteps = 0
     nev = 0
-    for _ in range(nsteps):
+    for k in range(nsteps):
+        if k % 10 == 0:
+            tr.reorder(ps)               # particles in element order: cache-friendly
         t1 = t + dt
         psteps += int((ps.status == st.ACTIVE).sum())
         while True:
@@ -125,7 +128,11 @@ def bench_tracker(field, n, nsteps, dt, threads, seed=1):
     t0 = time.perf_counter()
     psteps, nev = run_steps(tr, ps, nsteps, dt, rng)
     el = time.perf_counter() - t0
-    return psteps / el, nev / max(psteps, 1), el, tr, ps
+    tr.substeps[:] = 0                                  # one more step, counting sub-steps
+    act = ps.status == st.ACTIVE
+    tr._step(ps, float(ps.time.max()) + dt)
+    sub = float(tr.substeps[act].mean())
+    return psteps / el, nev / max(psteps, 1), el, tr, ps, sub
 
 
 def bench_probes(field, npts, nsteps, dt, seed=2):
@@ -162,33 +169,33 @@ def bench_probes(field, npts, nsteps, dt, seed=2):
     return npts * nsteps / el, P, dofs_x, x
 
 
-def bench_broad_phase(tr, ps, reps=5):
-    """Our cell list (+ the narrow phase, which the tree does not do) against a cKDTree
-    rebuilt and queried for all pairs closer than the largest diameter."""
+def bench_broad_phase(tr, ps, dt, reps=5):
+    """Our hashed cell list + gather + narrow phase, on chords of the last step, against a
+    scipy cKDTree rebuilt and queried for all pairs closer than the largest diameter plus
+    the longest chord (the tree alone, without any narrow phase)."""
     from scipy.spatial import cKDTree
     act = ps.status == st.ACTIVE
     n = len(ps)
-    mid = ps.pos.copy()
-    rng_ = float(ps.diameter.max())
-    cell = rng_ * 1.01
+    snap_pos = ps.pos - ps.vel * dt                    # the chords of one step
+    snap_t = ps.time - dt
+    mid = 0.5 * (snap_pos + ps.pos)
+    chord = float(np.hypot(*(ps.pos - snap_pos)[act].T).max())
+    cell = float(ps.diameter.max()) + chord
     lo = mid[act].min(axis=0)
-    span = mid[act].max(axis=0) - lo
-    nx, ny = (int(v) for v in np.floor(span / cell) + 1)
-    while nx * ny > 2 * n + 64:                       # the tracker's cap on the cell count
-        cell *= 1.5
-        nx, ny = (int(v) for v in np.floor(span / cell) + 1)
-    start = np.zeros(nx * ny + 1, np.int64)
+    nb = 2 * n + 64                                    # the tracker's bucket count
+    start = np.zeros(nb + 1, np.int64)
     items = np.zeros(n, np.int64)
     pcell = np.zeros(n, np.int64)
+    sdat = np.zeros((n, 8))
     bt = np.zeros(n)
     bj = np.zeros(n, np.int64)
-    snap_t = ps.time.copy()
 
     def once():
-        build_cells(mid[:, 0], mid[:, 1], act, lo[0], lo[1], cell, nx, ny, start, items,
-                    pcell)
-        pair_candidates(ps.pos, ps.vel, ps.time, ps.diameter, ps.status, mid, ps.vel, snap_t,
-                        mid, lo[0], lo[1], cell, nx, ny, start, items, pcell, bt, bj, 1e-6)
+        build_cells(mid[:, 0], mid[:, 1], act, lo[0], lo[1], cell, nb, start, items, pcell)
+        gather_chords(ps.pos, ps.time, ps.diameter, ps.status, snap_pos, snap_t, start,
+                      items, nb, sdat)
+        pair_candidates(ps.vel, ps.vel, snap_t, ps.time, lo[0], lo[1], cell, nb, start,
+                        items, sdat, bt, bj, 1e-6)
     once()
     t0 = time.perf_counter()
     for _ in range(reps):
@@ -196,9 +203,9 @@ def bench_broad_phase(tr, ps, reps=5):
     t_cell = (time.perf_counter() - t0) / reps
     t0 = time.perf_counter()
     for _ in range(reps):
-        pairs = cKDTree(mid[act]).query_pairs(rng_, output_type="ndarray")
+        pairs = cKDTree(mid[act]).query_pairs(cell, output_type="ndarray")
     t_kd = (time.perf_counter() - t0) / reps
-    return t_cell, t_kd, len(pairs)
+    return t_cell, t_kd, len(pairs), int((bj >= 0).sum())
 
 
 def bench_memory(field, n=1_000_000, seed=3):
@@ -228,12 +235,12 @@ def main(argv=None):
     sizes = element_sizes(field)
     dt = 0.5 * float(np.median(sizes)) / 7.5          # about one sub-step per step
     nthreads = numba.config.NUMBA_NUM_THREADS
-    r1, ev1, t1, tr, ps = bench_tracker(field, n, nsteps, dt, 1)
-    rall, evall, tall, _, _ = bench_tracker(field, n, nsteps, dt, nthreads)
+    r1, ev1, t1, tr, ps, sub_per_step = bench_tracker(field, n, nsteps, dt, 1)
+    rall, evall, tall, _, _, _ = bench_tracker(field, n, nsteps, dt, nthreads)
     numba.set_num_threads(nthreads)
     npr = 1000
     probes_rate, P, dofs, _ = bench_probes(field, npr, 3 if a.quick else 5, dt)
-    t_cell, t_kd, npairs = bench_broad_phase(tr, ps)
+    t_cell, t_kd, npairs, ncontact = bench_broad_phase(tr, ps, dt)
     if a.quick:
         bpp, wpp, peak_pp = ps.nbytes_per_particle(), tr.workspace_bytes_per_particle(n), None
     else:
@@ -244,13 +251,15 @@ def main(argv=None):
         ("scene scale, gap", f"x{a.scale:g}, {GAP * 1e6:.1f} µm"),
         ("particles, steps, dt", f"{n}, {nsteps}, {dt:.3e} s"),
         ("contacts per particle-step", f"{ev1:.4f}"),
+        ("sub-steps per particle-step", f"{sub_per_step:.3f}"),
         ("state after run (1-thread set)", ", ".join(f"{k} {v}" for k, v in counts.items())),
         ("tracker, 1 thread", f"{r1:.3e} particle-steps/s"),
         (f"tracker, {nthreads} threads", f"{rall:.3e} particle-steps/s ({rall / r1:.2f}x)"),
         (f"skfem Basis.probes, {npr} points", f"{probes_rate:.3e} points/s"),
         ("speed-up vs probes (1 thread)", f"{r1 / probes_rate:.0f}x"),
-        ("broad phase, numba cell list", f"{t_cell * 1e3:.2f} ms ({npairs} pairs in range)"),
-        ("broad phase, cKDTree.query_pairs", f"{t_kd * 1e3:.2f} ms"),
+        ("pairs: numba cell list + narrow phase", f"{t_cell * 1e3:.2f} ms "
+         f"({ncontact} particles with a contact)"),
+        ("pairs: cKDTree.query_pairs only", f"{t_kd * 1e3:.2f} ms ({npairs} pairs in range)"),
         ("particle state", f"{bpp:.1f} bytes/particle"),
         ("tracker workspace", f"{wpp:.1f} bytes/particle"),
         ("tracemalloc peak, 1e6 particles, 1 step",
@@ -265,6 +274,7 @@ def main(argv=None):
         "steps_per_s_1core": r1, "steps_per_s_all": rall, "threads_all": nthreads,
         "scaling_all_over_1": rall / r1, "probes_points_per_s": probes_rate,
         "speedup_vs_probes": r1 / probes_rate, "contacts_per_particle_step": ev1,
+        "substeps_per_step": sub_per_step,
         "broad_phase_cell_list_s": t_cell, "broad_phase_ckdtree_s": t_kd,
         "bytes_per_particle": bpp, "workspace_bytes_per_particle": wpp,
         "peak_bytes_per_particle_1M": peak_pp,

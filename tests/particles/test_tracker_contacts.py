@@ -301,3 +301,25 @@ def test_input_errors():
     with pytest.raises(InputError, match="axial"):
         from dataclasses import replace
         Tracker(replace(f, axisymmetric=True), TrackerOptions(gravity=(0.0, -9.81)))
+
+
+def test_reorder_permutes_every_array_and_remaps_partners(rng):
+    f = quiet_box()
+    tr = Tracker(f, TrackerOptions(gravity=(0.0, 0.0)), max_diameter=4e-6)
+    n = 50
+    ps = ParticleSet.create(rng.uniform([-A, -B], [A, B], (n, 2)) * 0.8,
+                            rng.uniform(1e-6, 2e-6, n), RHO_P)
+    tr.advance(ps, 1e-7, 1e-7)
+    ps.status[3] = st.AGGLOMERATED
+    ps.partner[3] = 7
+    before = {k: getattr(ps, k).copy() for k in ps.__dataclass_fields__}
+    order = tr.reorder(ps)
+    assert np.all(np.diff(ps.elem) >= 0)
+    for k, v in before.items():
+        if k != "partner":
+            np.testing.assert_array_equal(getattr(ps, k), v[order])
+    new3 = int(np.flatnonzero(order == 3)[0])
+    new7 = int(np.flatnonzero(order == 7)[0])
+    assert ps.partner[new3] == new7
+    assert sum(ps.counts().values()) == n
+    assert len(tr.advance(ps, 2e-7, 1e-7)) >= 0 and np.all(np.isfinite(ps.pos))

@@ -283,22 +283,21 @@ def test_cell_list_pairs_match_ckdtree(rng):
     L = 3e-6
     active = rng.random(n) < 0.9
     lo_ = p.min(axis=0)
-    nx, ny = (int(v) for v in np.floor((p.max(axis=0) - lo_) / L) + 1)
-    start = np.zeros(nx * ny + 1, np.int64)
+    nb = 2 * n + 64
+    start = np.zeros(nb + 1, np.int64)
     items = np.zeros(n, np.int64)
     pcell = np.zeros(n, np.int64)
-    co.build_cells(p[:, 0], p[:, 1], active, lo_[0], lo_[1], L, nx, ny, start, items, pcell)
+    co.build_cells(p[:, 0], p[:, 1], active, lo_[0], lo_[1], L, nb, start, items, pcell)
     found = set()
     for i in np.flatnonzero(active):
-        ix, iy = divmod(pcell[i], ny)
+        ix, iy = (int(v) for v in (p[i] - lo_) // L)
+        assert pcell[i] == co.cell_hash(ix, iy, nb)
         for ox in (-1, 0, 1):
             for oy in (-1, 0, 1):
-                jx, jy = ix + ox, iy + oy
-                if 0 <= jx < nx and 0 <= jy < ny:
-                    c = jx * ny + jy
-                    for j in items[start[c]:start[c + 1]]:
-                        if j > i and np.hypot(*(p[i] - p[j])) <= L:
-                            found.add((i, j))
+                c = co.cell_hash(ix + ox, iy + oy, nb)
+                for j in items[start[c]:start[c + 1]]:
+                    if j > i and np.hypot(*(p[i] - p[j])) <= L:
+                        found.add((i, j))
     idx = np.flatnonzero(active)
     ref = {(idx[a], idx[b]) for a, b in cKDTree(p[idx]).query_pairs(L)}
     assert found == ref and len(ref) > 50

@@ -36,6 +36,7 @@ Per-particle event slots written here (preallocated by the tracker)
 --------------------------------------------------------------------
 ev_kind : (n,) int8 — 0 none, 1 wall contact (EV_WALL), 2 particle contact (EV_PAIR)
 ev_other : (n,) int64 — the wall segment (EV_WALL) or the partner particle (EV_PAIR)
+nsub_out : (n,) int64 — sub-steps taken are added here (a diagnostic; the tracker resets it)
 """
 
 from __future__ import annotations
@@ -107,7 +108,7 @@ def local_gap(x, y, e, vx, vy, r, origin, inv, neighbors, elements, grid, gstart
 
 @njit(cache=True)
 def advance_one(i, t_end, pos, vel, diam, rho, status, reason, elem, clock, fate_time,
-                fate_pos, fate_tag, ev_kind, ev_other, origin, inv, size, neighbors,
+                fate_pos, fate_tag, ev_kind, ev_other, nsub_out, origin, inv, size, neighbors,
                 elements, elem_p2, velocity, pressure, grid, gstart, gitems, wstart, witems,
                 wlow, segs, seg_tags, wvel, gaps, prm):
     """Advance particle i from ``clock[i]`` to ``t_end`` (or to its first contact/fate)."""
@@ -362,11 +363,12 @@ def advance_one(i, t_end, pos, vel, diam, rho, status, reason, elem, clock, fate
     vel[i, 1] = vy
     elem[i] = e
     clock[i] = t
+    nsub_out[i] += nsub
 
 
 @njit(cache=True, parallel=True)
 def advance_step(t_end, pos, vel, diam, rho, status, reason, elem, clock, fate_time,
-                 fate_pos, fate_tag, ev_kind, ev_other, snap_pos, snap_vel, snap_time,
+                 fate_pos, fate_tag, ev_kind, ev_other, nsub_out, snap_pos, snap_vel, snap_time,
                  origin, inv, size, neighbors, elements, elem_p2, velocity, pressure, grid,
                  gstart, gitems, wstart, witems, wlow, segs, seg_tags, wvel, gaps, prm, order):
     """Advance every ACTIVE particle whose clock is before ``t_end`` (parallel over particles).
@@ -388,6 +390,6 @@ def advance_step(t_end, pos, vel, diam, rho, status, reason, elem, clock, fate_t
         ev_other[i] = -1
         if status[i] == st.ACTIVE and clock[i] < t_end:
             advance_one(i, t_end, pos, vel, diam, rho, status, reason, elem, clock,
-                        fate_time, fate_pos, fate_tag, ev_kind, ev_other, origin, inv, size,
+                        fate_time, fate_pos, fate_tag, ev_kind, ev_other, nsub_out, origin, inv, size,
                         neighbors, elements, elem_p2, velocity, pressure, grid, gstart,
                         gitems, wstart, witems, wlow, segs, seg_tags, wvel, gaps, prm)

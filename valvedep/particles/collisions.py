@@ -5,9 +5,10 @@ Detection (after each step of :func:`valvedep.particles.advance.advance_step`)
 Each particle's motion over the step is taken as its chord from the step-start snapshot
 (t_s, x_s) to its current state (t_e, x_e); deposited particles are fixed targets.
 
-* Broad phase: a uniform cell list (counting sort of the chord midpoints into square cells
-  of side L = max diameter + longest chord, so every possible pair lies in the 3 × 3 cells
-  around a particle's cell). ``benchmarks/tracker.py`` measures it against a
+* Broad phase: a cell list (counting sort of the chord midpoints into square cells of side
+  L = max diameter + longest chord, so every possible pair lies in the 3 × 3 cells around a
+  particle's cell), the cells spatially hashed into 2n buckets so that the grid can be fine
+  however large and empty the domain is. ``benchmarks/tracker.py`` measures it against a
   ``scipy.spatial.cKDTree.query_pairs`` rebuilt per step.
 * Narrow phase, exact for the chords: with the relative position r(τ) = r0 + w τ over the
   common time interval, first contact is the smaller root of |r0 + w τ|² = (R_i + R_j)²,
@@ -109,28 +110,33 @@ def first_contact_time(r0x, r0y, wx, wy, rsum, tmax, vmin):
 
 
 @njit(cache=True)
-def build_cells(px, py, active, lo_x, lo_y, cell, nx, ny, cell_start, cell_items, pcell):
-    """Counting sort of the participating particles into an nx × ny grid of side ``cell``.
+def cell_hash(ix, iy, nbuckets):
+    """Bucket of the integer cell (ix, iy): spatial hashing, so the grid may be unbounded and
+    sparse; distinct cells sharing a bucket only add candidates the narrow phase rejects."""
+    h = (ix * 73856093) ^ (iy * 19349663)
+    return h % nbuckets if h >= 0 else (-h) % nbuckets
 
-    ``cell_start`` (≥ nx*ny + 1,) and ``cell_items``, ``pcell`` (n,) are preallocated.
+
+@njit(cache=True)
+def build_cells(px, py, active, lo_x, lo_y, cell, nbuckets, cell_start, cell_items, pcell):
+    """Counting sort of the participating particles into hashed square cells of side ``cell``.
+
+    ``cell_start`` (≥ nbuckets + 1,) and ``cell_items``, ``pcell`` (n,) are preallocated;
+    ``pcell[i]`` is particle i's bucket (-1 if not participating).
     """
     n = px.shape[0]
-    ncell = nx * ny
-    for c in range(ncell + 1):
+    for c in range(nbuckets + 1):
         cell_start[c] = 0
     for i in range(n):
         if active[i]:
-            ix = min(max(int((px[i] - lo_x) / cell), 0), nx - 1)
-            iy = min(max(int((py[i] - lo_y) / cell), 0), ny - 1)
-            c = ix * ny + iy
+            c = cell_hash(int((px[i] - lo_x) / cell), int((py[i] - lo_y) / cell), nbuckets)
             pcell[i] = c
             cell_start[c + 1] += 1
         else:
             pcell[i] = -1
-    for c in range(ncell):
+    for c in range(nbuckets):
         cell_start[c + 1] += cell_start[c]
-    # fill using pcell as cursor source; cell_items indexed from cell_start
-    for c in range(ncell, 0, -1):
+    for c in range(nbuckets, 0, -1):
         cell_start[c] = cell_start[c - 1]
     cell_start[0] = 0
     for i in range(n):
@@ -140,86 +146,110 @@ def build_cells(px, py, active, lo_x, lo_y, cell, nx, ny, cell_start, cell_items
             cell_start[c + 1] += 1
 
 
-@njit(cache=True, parallel=True)
-def pair_candidates(pos, vel, clock, diam, status, snap_pos, snap_vel, snap_time, mid, lo_x,
-                    lo_y, cell, nx, ny, cell_start, cell_items, pcell, best_t, best_j, vmin):
-    """Earliest contact candidate of every ACTIVE particle (prange over particles).
+@njit(cache=True)
+def gather_chords(pos, clock, diam, status, snap_pos, snap_time, cell_start, cell_items,
+                  nbuckets, sdat):
+    """Copy every participant's chord into ``sdat`` (m, 8) in bucket order, so that the
+    narrow phase reads the candidates of a bucket contiguously (one cache line each):
+    ``[x0, y0, wx, wy, t0, t1, r, deposited]`` — chord start (m), chord velocity (m/s),
+    start and end time (s; −inf, +inf for deposits), radius (m), 1.0 for a deposit."""
+    for k in range(cell_start[nbuckets]):
+        i = cell_items[k]
+        r = 0.5 * diam[i]
+        if status[i] == st.DEPOSITED:
+            sdat[k, 0] = pos[i, 0]
+            sdat[k, 1] = pos[i, 1]
+            sdat[k, 2] = 0.0
+            sdat[k, 3] = 0.0
+            sdat[k, 4] = -np.inf
+            sdat[k, 5] = np.inf
+            sdat[k, 7] = 1.0
+        else:
+            t0 = snap_time[i]
+            t1 = clock[i]
+            sdat[k, 0] = snap_pos[i, 0]
+            sdat[k, 1] = snap_pos[i, 1]
+            sdat[k, 2] = (pos[i, 0] - snap_pos[i, 0]) / (t1 - t0) if t1 > t0 else 0.0
+            sdat[k, 3] = (pos[i, 1] - snap_pos[i, 1]) / (t1 - t0) if t1 > t0 else 0.0
+            sdat[k, 4] = t0
+            sdat[k, 5] = t1
+            sdat[k, 7] = 0.0
+        sdat[k, 6] = r
 
-    ``mid`` (n, 2) holds the chord midpoints used for the cell list. Writes ``best_t[i]``
-    (s, inf if none) and ``best_j[i]`` (-1 if none). A candidate counts only if the normal
-    approach speed computed from the particles' velocities at the contact instant (linear in
-    time between the snapshot and the end of the step, as reported in the event) exceeds
-    ``vmin`` too.
+
+@njit(cache=True, parallel=True)
+def pair_candidates(vel, snap_vel, snap_time, clock, lo_x, lo_y, cell, nbuckets, cell_start,
+                    cell_items, sdat, best_t, best_j, vmin):
+    """Earliest contact candidate of every moving ACTIVE particle (prange over the sorted
+    participants; see :func:`gather_chords`).
+
+    Writes ``best_t[i]`` (s, inf if none) and ``best_j[i]`` (-1 if none) for the particles
+    in ``cell_items``. A candidate counts only if the normal approach speed computed from the
+    particles' velocities at the contact instant (linear in time between the snapshot and
+    the end of the step, as reported in the event) exceeds ``vmin`` too.
     """
-    n = pos.shape[0]
-    for i in prange(n):
+    m = cell_start[nbuckets]
+    for k in prange(m):
+        i = cell_items[k]
         best_t[i] = np.inf
         best_j[i] = -1
-        if status[i] != st.ACTIVE or pcell[i] < 0 or clock[i] <= snap_time[i]:
-            continue
-        c = pcell[i]
-        ix = c // ny
-        iy = c - ix * ny
-        ts_i = snap_time[i]
-        te_i = clock[i]
+        if sdat[k, 7] != 0.0 or sdat[k, 5] <= sdat[k, 4]:
+            continue                                   # deposits and unmoved particles
+        x0i = sdat[k, 0]
+        y0i = sdat[k, 1]
+        wix = sdat[k, 2]
+        wiy = sdat[k, 3]
+        ts_i = sdat[k, 4]
+        te_i = sdat[k, 5]
+        ri = sdat[k, 6]
+        hm = 0.5 * (te_i - ts_i)
+        ix = int((x0i + wix * hm - lo_x) / cell)
+        iy = int((y0i + wiy * hm - lo_y) / cell)
+        bt = np.inf
+        bj = -1
         for ox in range(-1, 2):
-            jx = ix + ox
-            if jx < 0 or jx >= nx:
-                continue
             for oy in range(-1, 2):
-                jy = iy + oy
-                if jy < 0 or jy >= ny:
-                    continue
-                cj = jx * ny + jy
-                for k in range(cell_start[cj], cell_start[cj + 1]):
-                    j = cell_items[k]
-                    if j == i:
+                cj = cell_hash(ix + ox, iy + oy, nbuckets)
+                for q in range(cell_start[cj], cell_start[cj + 1]):
+                    if q == k:
                         continue
-                    dep = status[j] == st.DEPOSITED
-                    if dep:
-                        ta = ts_i
-                        tb = te_i
-                    else:
-                        ta = max(ts_i, snap_time[j])
-                        tb = min(te_i, clock[j])
+                    dep = sdat[q, 7] != 0.0
+                    ta = max(ts_i, sdat[q, 4])
+                    tb = min(te_i, sdat[q, 5])
                     if tb < ta:
                         continue
-                    xi, yi = chord_at(i, ta, snap_pos, snap_time, pos, clock)
-                    wix = 0.0
-                    wiy = 0.0
-                    if te_i > ts_i:
-                        wix = (pos[i, 0] - snap_pos[i, 0]) / (te_i - ts_i)
-                        wiy = (pos[i, 1] - snap_pos[i, 1]) / (te_i - ts_i)
+                    xi = x0i + wix * (ta - ts_i)
+                    yi = y0i + wiy * (ta - ts_i)
+                    wjx = sdat[q, 2]
+                    wjy = sdat[q, 3]
                     if dep:
-                        xj = pos[j, 0]
-                        yj = pos[j, 1]
-                        wjx = 0.0
-                        wjy = 0.0
+                        xj = sdat[q, 0]
+                        yj = sdat[q, 1]
                     else:
-                        xj, yj = chord_at(j, ta, snap_pos, snap_time, pos, clock)
-                        wjx = 0.0
-                        wjy = 0.0
-                        if clock[j] > snap_time[j]:
-                            wjx = (pos[j, 0] - snap_pos[j, 0]) / (clock[j] - snap_time[j])
-                            wjy = (pos[j, 1] - snap_pos[j, 1]) / (clock[j] - snap_time[j])
+                        xj = sdat[q, 0] + wjx * (ta - sdat[q, 4])
+                        yj = sdat[q, 1] + wjy * (ta - sdat[q, 4])
                     tau = first_contact_time(xi - xj, yi - yj, wix - wjx, wiy - wjy,
-                                             0.5 * (diam[i] + diam[j]), tb - ta, vmin)
-                    if tau >= 0.0:
-                        tc = ta + tau
-                        bx, by = _vel_at(i, tc, snap_vel, snap_time, vel, clock)
-                        if not dep:
-                            dx, dy = _vel_at(j, tc, snap_vel, snap_time, vel, clock)
-                        else:
-                            dx = 0.0
-                            dy = 0.0
-                        px = xi + wix * tau - (xj + wjx * tau)
-                        py = yi + wiy * tau - (yj + wjy * tau)
-                        pn = np.sqrt(px * px + py * py)
-                        if pn == 0.0 or -((bx - dx) * px + (by - dy) * py) / pn <= vmin:
-                            continue
-                        if tc < best_t[i] or (tc == best_t[i] and j < best_j[i]):
-                            best_t[i] = tc
-                            best_j[i] = j
+                                             ri + sdat[q, 6], tb - ta, vmin)
+                    if tau < 0.0:
+                        continue
+                    tc = ta + tau
+                    j = cell_items[q]
+                    if tc > bt or (tc == bt and j > bj):
+                        continue
+                    bx, by = _vel_at(i, tc, snap_vel, snap_time, vel, clock)
+                    dx = 0.0
+                    dy = 0.0
+                    if not dep:
+                        dx, dy = _vel_at(j, tc, snap_vel, snap_time, vel, clock)
+                    px = xi + wix * tau - (xj + wjx * tau)
+                    py = yi + wiy * tau - (yj + wjy * tau)
+                    pn = np.sqrt(px * px + py * py)
+                    if pn == 0.0 or -((bx - dx) * px + (by - dy) * py) / pn <= vmin:
+                        continue
+                    bt = tc
+                    bj = j
+        best_t[i] = bt
+        best_j[i] = bj
 
 
 @njit(cache=True)

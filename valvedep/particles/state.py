@@ -154,6 +154,22 @@ class ParticleSet:
         c = np.bincount(self.status.astype(np.int64), minlength=len(STATUS_NAMES))
         return {name: int(c[k]) for k, name in enumerate(STATUS_NAMES)}
 
+    def permute(self, order: np.ndarray) -> None:
+        """Reorder every array in place by the permutation ``order`` (new k = old order[k]).
+
+        The tracker runs faster when particles that are close in the mesh are close in
+        memory (:meth:`valvedep.particles.tracker.Tracker.reorder`). ``partner`` indices are
+        remapped; indices held *outside* the set (earlier events, external arrays) are not.
+        """
+        order = np.asarray(order, dtype=np.int64)
+        inverse = np.empty_like(order)
+        inverse[order] = np.arange(len(order))
+        for name in self.__dataclass_fields__:
+            arr = getattr(self, name)
+            arr[...] = arr[order]
+        ok = self.partner >= 0
+        self.partner[ok] = inverse[self.partner[ok]]
+
     def nbytes_per_particle(self) -> float:
         """Bytes of state per particle (all arrays of this set)."""
         total = sum(getattr(self, f).nbytes for f in self.__dataclass_fields__)

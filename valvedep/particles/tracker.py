@@ -48,8 +48,8 @@ from ..errors import InputError, SolverError
 from ..fieldarrays import FieldArrays
 from . import state as st
 from .advance import EV_PAIR, EV_WALL, advance_step
-from .collisions import (REBOUND, STICK, apply_outcomes_kernel, build_cells, pair_candidates,
-                         resolve_pairs)
+from .collisions import (REBOUND, STICK, apply_outcomes_kernel, build_cells, gather_chords,
+                         pair_candidates, resolve_pairs)
 from .forces import (N_PARAMS, P_AXI, P_CA, P_CFL, P_GAP_CHECK, P_GAP_MIN, P_GX, P_GY, P_LIFT,
                      P_MAX_SUB, P_MU, P_ORDER, P_PAIRS, P_PG, P_RHO_F, P_SN, P_WALL,
                      P_V_SLIDE, P_WALL_EPS, P_WALL_RANGE)
@@ -265,13 +265,24 @@ class Tracker:
         self.cell_cap = 2 * n + 64
         self.cell_start = np.zeros(self.cell_cap + 1, np.int64)
         self.best_t = np.zeros(n)
-        self.best_j = np.zeros(n, np.int64)
+        self.best_j = np.full(n, -1, np.int64)
+        self.sdat = np.zeros((n, 8))
+        self.substeps = np.zeros(n, np.int64)   # sub-steps per particle since creation
         self.order = np.arange(n, dtype=np.int64)
         self._since_sort = 0
 
     def workspace_bytes_per_particle(self, n: int = 1_000_000) -> float:
         """Bytes of tracker workspace per particle for a set of n particles."""
-        return (16 + 16 + 8 + 1 + 8 + 16 + 1 + 8 + 8 + 8 + 8 + 8) + 8 * (2 * n + 65) / n
+        return (16 + 16 + 8 + 1 + 8 + 16 + 1 + 8 + 8 + 8 + 8 + 8 + 64 + 8) + 8 * (2 * n + 65) / n
+
+    def reorder(self, ps: st.ParticleSet) -> np.ndarray:
+        """Permute ``ps`` so that particles are stored in element order (faster tracking:
+        neighbouring iterations then read neighbouring memory). Returns the permutation
+        (new index k holds old particle ``order[k]``); see :meth:`ParticleSet.permute`."""
+        order = np.argsort(ps.elem, kind="stable")
+        ps.permute(order)
+        self._n = -1                       # the workspace refers to the old order
+        return order
 
     # ------------------------------------------------------------------ the loop
     def advance(self, ps: st.ParticleSet, t_end: float, dt: float | None = None) -> np.ndarray:
@@ -315,7 +326,7 @@ class Tracker:
         self._since_sort = (self._since_sort + 1) % self.SORT_EVERY
         advance_step(t1, ps.pos, ps.vel, ps.diameter, ps.density, ps.status, ps.reason,
                      ps.elem, ps.time, ps.fate_time, ps.fate_pos, ps.fate_tag, self.ev_kind,
-                     self.ev_other, self.snap_pos, self.snap_vel, self.snap_time, self.origin,
+                     self.ev_other, self.substeps, self.snap_pos, self.snap_vel, self.snap_time, self.origin,
                      self.inv, self.size, f.neighbors, f.elements, f.elem_p2, f.velocity,
                      f.pressure, self.grid, self.gstart, self.gitems, self.wstart,
                      self.witems, self.wlow, self.wall_segments, self.wall_tags, self.wall_velocity,
@@ -339,16 +350,14 @@ class Tracker:
         chord = np.hypot(*(ps.pos - self.snap_pos)[mask].T).max()
         cell = float(ps.diameter[mask].max() + chord) * (1 + 1e-9)
         lo = mid[mask].min(axis=0)
-        span = mid[mask].max(axis=0) - lo
-        nx, ny = (int(v) for v in np.floor(span / cell) + 1)
-        while nx * ny > self.cell_cap:
-            cell *= 1.5
-            nx, ny = (int(v) for v in np.floor(span / cell) + 1)
-        build_cells(mid[:, 0], mid[:, 1], mask, lo[0], lo[1], cell, nx, ny, self.cell_start,
+        nb = self.cell_cap
+        build_cells(mid[:, 0], mid[:, 1], mask, lo[0], lo[1], cell, nb, self.cell_start,
                     self.cell_items, self.pcell)
-        pair_candidates(ps.pos, ps.vel, ps.time, ps.diameter, ps.status, self.snap_pos,
-                        self.snap_vel, self.snap_time, mid, lo[0], lo[1], cell, nx, ny, self.cell_start,
-                        self.cell_items, self.pcell, self.best_t, self.best_j,
+        gather_chords(ps.pos, ps.time, ps.diameter, ps.status, self.snap_pos, self.snap_time,
+                      self.cell_start, self.cell_items, nb, self.sdat)
+        self.best_j[:] = -1
+        pair_candidates(ps.vel, self.snap_vel, self.snap_time, ps.time, lo[0], lo[1], cell, nb,
+                        self.cell_start, self.cell_items, self.sdat, self.best_t, self.best_j,
                         float(self.prm[P_V_SLIDE]))
         return resolve_pairs(ps.pos, ps.vel, ps.time, ps.status, self.snap_pos, self.snap_vel,
                              self.snap_time, self.best_t, self.best_j, self.ev_kind,
