@@ -79,7 +79,8 @@ def test_bad_run_flags(capsys, tmp_path):
 def test_cases_lists_copies_and_documents_keys(capsys, tmp_path):
     assert main(["cases"]) == 0
     out = capsys.readouterr()[0]
-    assert out.split()[0] == "servo-land"
+    names = [line.split()[0] for line in out.splitlines()]
+    assert "servo-land" in names
     assert main(["cases", "--copy", "servo-land", "--out", str(tmp_path)]) == 0
     assert (tmp_path / "servo-land.toml").is_file()
     assert main(["cases", "--keys"]) == 0

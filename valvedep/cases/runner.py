@@ -160,12 +160,9 @@ class _Report:
 
 def domain_volume(domain) -> float:
     """Fluid volume of the scene, m³ (planar: area × width; axisymmetric: ∫ 2π r dA)."""
-    v = domain.vertices[domain.triangles]
-    a = 0.5 * np.abs((v[:, 1, 0] - v[:, 0, 0]) * (v[:, 2, 1] - v[:, 0, 1])
-                     - (v[:, 1, 1] - v[:, 0, 1]) * (v[:, 2, 0] - v[:, 0, 0]))
-    if domain.axisymmetric:
-        return float(np.sum(a * 2 * math.pi * v[:, :, 1].mean(axis=1)))
-    return float(a.sum() * domain.width)
+    from ..coupling.measures import element_volumes
+    return float(element_volumes(domain.vertices, domain.triangles, domain.axisymmetric,
+                                 domain.width).sum())
 
 
 @dataclass

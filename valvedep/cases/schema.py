@@ -197,16 +197,17 @@ def _si_unit(kind: str) -> str:
             "angle": "deg"}.get(kind, "")
 
 
-def _section(name: str, cls, table) -> Any:
+def _converted(name: str, table) -> dict:
+    """The keys of section ``name`` in ``table``, validated and converted to SI."""
     if not isinstance(table, dict):
         raise CaseError(f"[{name}] must be a table of keys, got {table!r}")
-    known = {f.name: f for f in fields(cls)}
+    known = {f.name: f for f in fields(_SECTION_TYPES[name])}
     values = {}
     for key, value in table.items():
         if key not in known:
             raise CaseError(f"unknown key {name}.{key}; allowed in [{name}]: {', '.join(known)}")
         values[key] = _convert(name, known[key], value)
-    return cls(**values)
+    return values
 
 
 def case_from_dict(doc: dict, name: str = "case", source: str = "") -> Case:
@@ -219,7 +220,7 @@ def case_from_dict(doc: dict, name: str = "case", source: str = "") -> Case:
     case_name = doc.get("name", name)
     if not isinstance(case_name, str) or not case_name.strip() or not case_name.replace("-", "").replace("_", "").isalnum():
         raise CaseError(f"name = {case_name!r} must be letters, digits, '-' or '_'")
-    sections = {k: _section(k, cls, doc.get(k, {})) for k, cls in _SECTION_TYPES.items()}
+    sections = {k: cls(**_converted(k, doc.get(k, {}))) for k, cls in _SECTION_TYPES.items()}
     case = Case(name=case_name, source=source, **sections)
     _cross_checks(case)
     return case
@@ -296,17 +297,11 @@ def load_case(path) -> Case:
 
 def with_overrides(case: Case, **sections) -> Case:
     """A copy of ``case`` with some keys replaced: ``with_overrides(c, numerics={'seed': 2})``."""
-    new = {}
-    for name, values in sections.items():
-        cls = _SECTION_TYPES[name]
-        known = {f.name: f for f in fields(cls)}
-        conv = {}
-        for k, v in values.items():
-            if k not in known:
-                raise CaseError(f"unknown key {name}.{k}")
-            conv[k] = _convert(name, known[k], v)
-        new[name] = replace(getattr(case, name), **conv)
-    out = replace(case, **new)
+    unknown = [k for k in sections if k not in _SECTION_TYPES]
+    if unknown:
+        raise CaseError(f"unknown section [{unknown[0]}]; allowed: {', '.join(_SECTION_TYPES)}")
+    out = replace(case, **{name: replace(getattr(case, name), **_converted(name, values))
+                           for name, values in sections.items()})
     _cross_checks(out)
     return out
 

@@ -78,26 +78,30 @@ def sample_inlet_positions(profile: InletProfile, radius: np.ndarray, rng: np.ra
     if not np.any(w > 0):
         raise InputError("no flow enters through the inlet: cannot place particles "
                          "(give a pressure drop or a flow rate)")
-    n = len(radius)
-    pos = np.empty((n, 2))
-    todo = np.arange(n)
-    for _ in range(200):
-        if len(todo) == 0:
-            break
-        k = rng.choice(len(w), size=len(todo), p=w / w.sum())
-        jitter = (rng.random(len(todo)) - 0.5) * profile.ds[k]
-        s = profile.s[k] + jitter
-        r = radius[todo]
-        ok = (s >= r) & (s <= profile.length - r)
-        # position along the line: interpolate between sub-points
+    def propose(r):
+        k = rng.choice(len(w), size=len(r), p=w / w.sum())
+        s = profile.s[k] + (rng.random(len(r)) - 0.5) * profile.ds[k]
         p = np.column_stack([np.interp(s, profile.s, profile.points[:, 0]),
                              np.interp(s, profile.s, profile.points[:, 1])])
         p += profile.inward[k] * (r * (1.0 + 1e-3))[:, None]
+        return p, (s >= r) & (s <= profile.length - r)
+
+    return _fill(radius, propose, f"wider than the inlet ({profile.length:.3g} m)")
+
+
+def _fill(radius: np.ndarray, propose, what: str, attempts: int = 200) -> np.ndarray:
+    """Rejection sampling: ``propose(radii) -> (positions, accepted)`` until every particle
+    has a position (n, 2); an error if some cannot be placed in ``attempts`` rounds."""
+    pos = np.empty((len(radius), 2))
+    todo = np.arange(len(radius))
+    for _ in range(attempts):
+        if len(todo) == 0:
+            break
+        p, ok = propose(radius[todo])
         pos[todo[ok]] = p[ok]
         todo = todo[~ok]
     if len(todo):
-        raise InputError(f"{len(todo)} particles are wider than the inlet "
-                         f"({profile.length:.3g} m): lower the largest size")
+        raise InputError(f"{len(todo)} particles are {what}: lower the largest size")
     return pos
 
 
@@ -125,27 +129,17 @@ def _distance_to_segments(points: np.ndarray, segments: np.ndarray) -> np.ndarra
 def sample_suspension_positions(domain, radius: np.ndarray, rng: np.random.Generator):
     """Positions (n, 2) uniform over the fluid volume (area × 2πr when axisymmetric), each at
     least its radius from every wall: an initial suspension, for scenes without through-flow."""
+    from .measures import element_volumes
     v = domain.vertices[domain.triangles]
-    area = 0.5 * np.abs((v[:, 1, 0] - v[:, 0, 0]) * (v[:, 2, 1] - v[:, 0, 1])
-                        - (v[:, 1, 1] - v[:, 0, 1]) * (v[:, 2, 0] - v[:, 0, 0]))
-    if domain.axisymmetric:
-        area = area * v[:, :, 1].mean(axis=1)
-    p = area / area.sum()
-    n = len(radius)
-    pos = np.empty((n, 2))
-    todo = np.arange(n)
-    for _ in range(200):
-        if len(todo) == 0:
-            break
-        e = rng.choice(len(p), size=len(todo), p=p)
-        r1, r2 = rng.random(len(todo)), rng.random(len(todo))
+    vol = element_volumes(domain.vertices, domain.triangles, domain.axisymmetric, 1.0)
+    p = vol / vol.sum()
+
+    def propose(r):
+        e = rng.choice(len(p), size=len(r), p=p)
+        r1, r2 = rng.random(len(r)), rng.random(len(r))
         flip = r1 + r2 > 1
         r1[flip], r2[flip] = 1 - r1[flip], 1 - r2[flip]
         x = v[e, 0] + r1[:, None] * (v[e, 1] - v[e, 0]) + r2[:, None] * (v[e, 2] - v[e, 0])
-        ok = _distance_to_segments(x, domain.wall_segments) > radius[todo] * (1 + 1e-3)
-        pos[todo[ok]] = x[ok]
-        todo = todo[~ok]
-    if len(todo):
-        raise InputError(f"{len(todo)} particles do not fit anywhere in the scene: lower the "
-                         f"largest size")
-    return pos
+        return x, _distance_to_segments(x, domain.wall_segments) > r * (1 + 1e-3)
+
+    return _fill(radius, propose, "too large to fit anywhere in the scene")

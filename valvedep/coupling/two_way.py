@@ -19,16 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-
-def element_volumes(vertices: np.ndarray, elements: np.ndarray, axisymmetric: bool,
-                    width: float) -> np.ndarray:
-    """(ne,) element volumes, m³: area × width (planar) or 2π r̄ × area (axisymmetric)."""
-    v = vertices[elements]
-    area = 0.5 * np.abs((v[:, 1, 0] - v[:, 0, 0]) * (v[:, 2, 1] - v[:, 0, 1])
-                        - (v[:, 1, 1] - v[:, 0, 1]) * (v[:, 2, 0] - v[:, 0, 0]))
-    if axisymmetric:
-        return area * 2.0 * math.pi * v[:, :, 1].mean(axis=1)
-    return area * width
+from .measures import element_volumes  # noqa: F401  (part of this module's API)
 
 
 def drag_force(u: np.ndarray, v: np.ndarray, d: np.ndarray, rho_f: float, mu: float) -> np.ndarray:
