@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from .errors import InputError, ValvedepError
 from .units import parse_quantity
@@ -128,6 +129,36 @@ def _cmd_sweep(args) -> int:
     return 0
 
 
+def _cmd_accuracy(args) -> int:
+    import json
+    import sys
+    from .cases import accuracy as acc
+    from .cases.library import resolve_case
+    from .cases.results import prepare_out_dir, write_json_atomic
+    from .cases.study_figures import pareto_figure
+    from .errors import InputError
+    case = resolve_case(args.case)
+    knobs = tuple(k.strip() for k in args.knobs.split(",") if k.strip())
+    levels = {k: acc.parse_levels(k, getattr(args, f"{k}_levels"))
+              for k in acc.KNOBS if getattr(args, f"{k}_levels") is not None}
+    if not 0 < args.tolerance < 1:
+        raise InputError(f"--tolerance {args.tolerance!r}: must lie in (0, 1)")
+    out = Path(args.out if args.out is not None else f"{case.output.dir}/{case.name}-accuracy")
+    prepare_out_dir(out)   # a bad --out fails before any work
+    log = (lambda s: None) if args.quiet else (lambda s: print(f"valvedep: {s}", file=sys.stderr, flush=True))
+    runs = acc.run_accuracy(case, knobs=knobs, levels=levels, particles=args.particles, log=log)
+    recs = acc.records(runs)
+    print(acc.format_tables(case.name, runs, recs, args.tolerance))
+    write_json_atomic(out / "accuracy.json", recs)
+    png = pareto_figure(out / "accuracy-pareto.png", recs, case.name)
+    print(f"wrote {out / 'accuracy.json'}")
+    print(f"wrote {png}")
+    if args.json:
+        from .report import _jsonable
+        print(json.dumps(_jsonable(recs), allow_nan=False))
+    return 0
+
+
 def _positive_int(text: str) -> int:
     try:
         value = int(text)
@@ -188,6 +219,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print a JSON object as the last line")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.set_defaults(func=_cmd_sweep)
+
+    p = sub.add_parser("accuracy", help="error against run time of a case's numerical settings")
+    p.add_argument("case", nargs="?", help="case file or bundled case name (default servo-land)")
+    p.add_argument("--knobs", default="mesh,dt,particles",
+                   help="knobs to refine, of mesh, dt, particles (default all three)")
+    p.add_argument("--mesh-levels", default=None, metavar="L,L,...",
+                   help="numerics.cells_across_gap levels (default 8,12,16)")
+    p.add_argument("--dt-levels", default=None, metavar="N,N,...",
+                   help="time steps per run: dt = t_end/N (default 50,100,200,400)")
+    p.add_argument("--particles-levels", default=None, metavar="N,N,...",
+                   help="parcel counts (default 250,500,1000,2000,4000)")
+    p.add_argument("--particles", type=_positive_int, default=None,
+                   help="parcels of the mesh and dt runs (default the case's numerics.particles)")
+    p.add_argument("--tolerance", type=float, default=0.05,
+                   help="relative error a recommended level must meet (default 0.05)")
+    p.add_argument("--out", default=None, help="folder for accuracy.json and accuracy-pareto.png "
+                                               "(default ./valvedep-out/CASE-accuracy)")
+    p.add_argument("--json", action="store_true", help="print the JSON list as the last line")
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    p.set_defaults(func=_cmd_accuracy)
 
     p = sub.add_parser("criterion", help="adhesion criterion of one particle-target pair")
     p.add_argument("--particle", required=True, metavar="MATERIAL:DIAMETER",
