@@ -40,6 +40,12 @@ def convection(u, v, w):
     return dot(mul(grad(u), w["wind"]), v)
 
 
+@LinearForm
+def convection_residual(v, w):
+    """r(v) = ∫_Ω ((β·∇) β)·v dA at β = ``w['wind']`` (the convection of a residual)."""
+    return dot(mul(grad(w["wind"]), w["wind"]), v)
+
+
 @BilinearForm
 def convection_reaction(u, v, w):
     """Newton part ∫_Ω ((u·∇) β)·v dA of the linearised convection about β = ``w['wind']``."""
@@ -111,6 +117,12 @@ def convection_axisymmetric(u, v, w):
     return dot(mul(grad(u), w["wind"]), v) * w.x[1]
 
 
+@LinearForm
+def convection_residual_axisymmetric(v, w):
+    """r(v) = ∫_Ω ((β·∇) β)·v r dA at β = ``w['wind']``."""
+    return dot(mul(grad(w["wind"]), w["wind"]), v) * w.x[1]
+
+
 @BilinearForm
 def convection_reaction_axisymmetric(u, v, w):
     """Newton part ∫_Ω ((u·∇) β)·v r dA about β = ``w['wind']``."""
@@ -155,12 +167,14 @@ def backflow_stabilization_jacobian_axisymmetric(u, v, w):
 
 PLANAR = {"viscous": viscous_diffusion, "divergence": pressure_divergence,
           "convection": convection, "reaction": convection_reaction,
+          "convection_residual": convection_residual,
           "pressure": boundary_pressure, "traction": boundary_traction,
           "flux": normal_flux, "force": body_force, "backflow": backflow_stabilization,
           "backflow_jacobian": backflow_stabilization_jacobian}
 AXISYMMETRIC = {"viscous": viscous_diffusion_axisymmetric,
                 "divergence": pressure_divergence_axisymmetric,
                 "convection": convection_axisymmetric,
+                "convection_residual": convection_residual_axisymmetric,
                 "reaction": convection_reaction_axisymmetric,
                 "pressure": boundary_pressure_axisymmetric,
                 "traction": boundary_traction_axisymmetric,

@@ -39,6 +39,9 @@ INTORDER = 6
 #: Newton step: Picard converges from farther away, Newton quadratically near the solution.
 PICARD_SWITCH = 1.0
 
+#: Halvings of the Newton step tried by the backtracking line search.
+LINE_SEARCH_STEPS = 4
+
 #: Most Reynolds-continuation steps before a Navier–Stokes solve is declared failed.
 MAX_CONTINUATION_STEPS = 24
 
@@ -256,7 +259,13 @@ def solve_steady(space: TaylorHoodSpace, bc: BoundaryData, *, mu: float, rho: fl
         ta = time.perf_counter()
         R = K @ x - F
         J = K
-        if s > 0.0:
+        if s > 0.0 and not jacobian:  # residual only: a linear form, no matrix
+            wind = bu.interpolate(x[:nu])
+            conv = asm(f["convection_residual"], bu, wind=wind)
+            for fb in backflow_bases:
+                conv += asm(f["backflow"], fb, wind=fb.interpolate(x[:nu])) @ x[:nu]
+            R[:nu] += s * rho * conv
+        elif s > 0.0:
             wind = bu.interpolate(x[:nu])
             C = asm(f["convection"], bu, wind=wind)
             Jc = (C if picard else C + asm(f["reaction"], bu, wind=wind)) if jacobian else None
@@ -290,15 +299,25 @@ def solve_steady(space: TaylorHoodSpace, bc: BoundaryData, *, mu: float, rho: fl
             report.seconds_solve += time.perf_counter() - ts
             if not np.all(np.isfinite(delta)):
                 return x, False, it, history, float("inf")
-            x = x.copy()
-            x[free] += delta
             if s == 0.0 and not navier_stokes:
+                x = x.copy()
+                x[free] += delta
                 R, _ = residual_and_jacobian(x, s, jacobian=False)
                 res = np.linalg.norm(R[free]) / ref
                 history.append(res)
                 return x, res <= max(rtol, 1e-8), it, history, res
-            R, _ = residual_and_jacobian(x, s, jacobian=False)
-            res = np.linalg.norm(R[free]) / ref
+            # backtracking line search on the residual norm (full step when it decreases)
+            res_old = np.linalg.norm(R[free]) / ref
+            alpha = 1.0
+            for _ in range(LINE_SEARCH_STEPS + 1):
+                x_try = x.copy()
+                x_try[free] += alpha * delta
+                R, _ = residual_and_jacobian(x_try, s, jacobian=False)
+                res = np.linalg.norm(R[free]) / ref
+                if np.isfinite(res) and res < (1.0 - 1e-4 * alpha) * res_old:
+                    break
+                alpha *= 0.5
+            x = x_try
             history.append(res)
             if not np.isfinite(res) or res > 1e6:
                 return x, False, it, history, res
