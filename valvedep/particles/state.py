@@ -90,7 +90,7 @@ class ParticleSet:
         Survivor index for AGGLOMERATED particles, the deposited partner for particles that
         stuck on a deposit, -1 otherwise.
 
-    State is 101 bytes per particle (see :meth:`nbytes_per_particle`).
+    State is 114 bytes per particle (see :meth:`nbytes_per_particle`).
     """
 
     pos: np.ndarray
