@@ -35,8 +35,7 @@ from ..particles import contact
 from ..particles.calibration import load_calibration
 from ..particles.criterion import make_body, pair_properties
 from ..particles.materials import get_material
-
-EV_WALL, EV_PAIR = 1, 2   # the tracker's event kinds (valvedep.particles.advance)
+from ..particles.tracker import EV_PAIR
 
 
 @dataclass

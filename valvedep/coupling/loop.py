@@ -18,6 +18,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from ..particles import state as st
+from ..particles.tracker import EV_PAIR, EV_WALL, STICK
 
 EVENT_LOG_DTYPE = np.dtype([("time", "f8"), ("kind", "i1"), ("i", "i8"), ("j", "i8"),
                             ("x", "f8"), ("y", "f8"), ("tag", "i4"), ("s", "f8"),
@@ -137,16 +138,16 @@ def loop_state(window, ps, weight, dep_s, dep_tag, injected, log, model) -> dict
 def _book(events, outcome, ps, weight, mass_before, dep_s, dep_tag) -> None:
     """Deposit coordinates and agglomerate weights after the tracker applied the outcomes."""
     for k in range(len(events)):
-        if outcome[k] != 1:
+        if outcome[k] != STICK:
             continue
         i, j = int(events["i"][k]), int(events["j"][k])
-        if events["kind"][k] == 1 or (events["kind"][k] == 2 and events["dep"][k]):
+        if events["kind"][k] == EV_WALL or (events["kind"][k] == EV_PAIR and events["dep"][k]):
             if ps.status[i] == st.DEPOSITED:
-                if events["kind"][k] == 1:
+                if events["kind"][k] == EV_WALL:
                     dep_s[i], dep_tag[i] = events["s"][k], events["tag"][k]
                 else:   # stuck on a deposit: it sits where its partner sits
                     dep_s[i], dep_tag[i] = dep_s[j], dep_tag[j]
-        elif events["kind"][k] == 2:
+        elif events["kind"][k] == EV_PAIR:
             merged = i if ps.status[j] == st.AGGLOMERATED else j
             gone = j if merged == i else i
             if ps.status[gone] == st.AGGLOMERATED:
