@@ -182,6 +182,7 @@ def bench_broad_phase(tr, ps, dt, reps=5):
     chord = float(np.hypot(*(ps.pos - snap_pos)[act].T).max())
     cell = float(ps.diameter.max()) + chord
     lo = mid[act].min(axis=0)
+    rows = int((mid[act, 1].max() - lo[1]) / cell) + 3
     nb = 2 * n + 64                                    # the tracker's bucket count
     start = np.zeros(nb + 1, np.int64)
     items = np.zeros(n, np.int64)
@@ -191,10 +192,11 @@ def bench_broad_phase(tr, ps, dt, reps=5):
     bj = np.zeros(n, np.int64)
 
     def once():
-        build_cells(mid[:, 0], mid[:, 1], act, lo[0], lo[1], cell, nb, start, items, pcell)
+        build_cells(mid[:, 0], mid[:, 1], act, lo[0], lo[1], cell, rows, nb, start, items,
+                    pcell)
         gather_chords(ps.pos, ps.time, ps.diameter, ps.status, snap_pos, snap_t, start,
                       items, nb, sdat)
-        pair_candidates(ps.vel, ps.vel, snap_t, ps.time, lo[0], lo[1], cell, nb, start,
+        pair_candidates(ps.vel, ps.vel, snap_t, ps.time, lo[0], lo[1], cell, rows, nb, start,
                         items, sdat, bt, bj, 1e-6)
     once()
     t0 = time.perf_counter()

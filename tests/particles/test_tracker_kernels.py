@@ -284,17 +284,18 @@ def test_cell_list_pairs_match_ckdtree(rng):
     active = rng.random(n) < 0.9
     lo_ = p.min(axis=0)
     nb = 2 * n + 64
+    rows = int((p[active, 1].max() - lo_[1]) / L) + 3
     start = np.zeros(nb + 1, np.int64)
     items = np.zeros(n, np.int64)
     pcell = np.zeros(n, np.int64)
-    co.build_cells(p[:, 0], p[:, 1], active, lo_[0], lo_[1], L, nb, start, items, pcell)
+    co.build_cells(p[:, 0], p[:, 1], active, lo_[0], lo_[1], L, rows, nb, start, items, pcell)
     found = set()
     for i in np.flatnonzero(active):
         ix, iy = (int(v) for v in (p[i] - lo_) // L)
-        assert pcell[i] == co.cell_hash(ix, iy, nb)
+        assert pcell[i] == co.cell_hash(ix, iy, rows, nb)
         for ox in (-1, 0, 1):
             for oy in (-1, 0, 1):
-                c = co.cell_hash(ix + ox, iy + oy, nb)
+                c = co.cell_hash(ix + ox, iy + oy, rows, nb)
                 for j in items[start[c]:start[c + 1]]:
                     if j > i and np.hypot(*(p[i] - p[j])) <= L:
                         found.add((i, j))

@@ -7,8 +7,12 @@ Each particle's motion over the step is taken as its chord from the step-start s
 
 * Broad phase: a cell list (counting sort of the chord midpoints into square cells of side
   L = max diameter + longest chord, so every possible pair lies in the 3 × 3 cells around a
-  particle's cell), the cells spatially hashed into 2n buckets so that the grid can be fine
-  however large and empty the domain is. ``benchmarks/tracker.py`` measures it against a
+  particle's cell), the cells numbered column by column, c = ix·rows + iy + 1 (rows ≥ the
+  cells across the participants' bounding box + 2), and folded modulo 2n buckets so that the
+  grid can be fine however large and empty the domain is. The numbering keeps neighbouring
+  cells in neighbouring buckets: the narrow phase, visiting the buckets in order, finds the
+  3 × 3 neighbourhood in cache (a random spatial hash made every neighbour cell a cache miss:
+  ~1 µs per particle on 10⁵ particles, against ~0.1 µs now). ``benchmarks/tracker.py`` measures it against a
   ``scipy.spatial.cKDTree.query_pairs`` rebuilt per step.
 * Narrow phase, exact for the chords: with the relative position r(τ) = r0 + w τ over the
   common time interval, first contact is the smaller root of |r0 + w τ|² = (R_i + R_j)²,
@@ -110,16 +114,20 @@ def first_contact_time(r0x, r0y, wx, wy, rsum, tmax, vmin):
 
 
 @njit(cache=True)
-def cell_hash(ix, iy, nbuckets):
-    """Bucket of the integer cell (ix, iy): spatial hashing, so the grid may be unbounded and
-    sparse; distinct cells sharing a bucket only add candidates the narrow phase rejects."""
-    h = (ix * 73856093) ^ (iy * 19349663)
-    return h % nbuckets if h >= 0 else (-h) % nbuckets
+def cell_hash(ix, iy, rows, nbuckets):
+    """Bucket of the integer cell (ix, iy): column-major numbering ix·rows + iy + 1 folded
+    modulo ``nbuckets``. Cells (ix, iy ± 1) land in neighbouring buckets (locality); distinct
+    cells sharing a bucket (the fold, or iy outside [−1, rows − 2]) only add candidates that
+    the narrow phase rejects."""
+    h = ix * rows + iy + 1
+    return h % nbuckets if h >= 0 else (nbuckets - 1) - ((-h - 1) % nbuckets)
 
 
 @njit(cache=True)
-def build_cells(px, py, active, lo_x, lo_y, cell, nbuckets, cell_start, cell_items, pcell):
-    """Counting sort of the participating particles into hashed square cells of side ``cell``.
+def build_cells(px, py, active, lo_x, lo_y, cell, rows, nbuckets, cell_start, cell_items,
+                pcell):
+    """Counting sort of the participating particles into square cells of side ``cell``,
+    ``rows`` cells per column (see :func:`cell_hash`).
 
     ``cell_start`` (≥ nbuckets + 1,) and ``cell_items``, ``pcell`` (n,) are preallocated;
     ``pcell[i]`` is particle i's bucket (-1 if not participating).
@@ -129,7 +137,8 @@ def build_cells(px, py, active, lo_x, lo_y, cell, nbuckets, cell_start, cell_ite
         cell_start[c] = 0
     for i in range(n):
         if active[i]:
-            c = cell_hash(int((px[i] - lo_x) / cell), int((py[i] - lo_y) / cell), nbuckets)
+            c = cell_hash(int((px[i] - lo_x) / cell), int((py[i] - lo_y) / cell), rows,
+                          nbuckets)
             pcell[i] = c
             cell_start[c + 1] += 1
         else:
@@ -177,9 +186,55 @@ def gather_chords(pos, clock, diam, status, snap_pos, snap_time, cell_start, cel
         sdat[k, 6] = r
 
 
+@njit(cache=True)
+def _scan_candidates(k, i, q0, q1, x0i, y0i, wix, wiy, ts_i, te_i, ri, bt, bj, vel, snap_vel,
+                     snap_time, clock, cell_items, sdat, vmin):
+    """Narrow phase of particle i (slot k of ``sdat``) against the slots q0..q1−1: returns
+    the updated earliest contact (bt, bj) (earliest time, then smallest partner index)."""
+    for q in range(q0, q1):
+        if q == k:
+            continue
+        dep = sdat[q, 7] != 0.0
+        ta = max(ts_i, sdat[q, 4])
+        tb = min(te_i, sdat[q, 5])
+        if tb < ta:
+            continue
+        xi = x0i + wix * (ta - ts_i)
+        yi = y0i + wiy * (ta - ts_i)
+        wjx = sdat[q, 2]
+        wjy = sdat[q, 3]
+        if dep:
+            xj = sdat[q, 0]
+            yj = sdat[q, 1]
+        else:
+            xj = sdat[q, 0] + wjx * (ta - sdat[q, 4])
+            yj = sdat[q, 1] + wjy * (ta - sdat[q, 4])
+        tau = first_contact_time(xi - xj, yi - yj, wix - wjx, wiy - wjy, ri + sdat[q, 6],
+                                 tb - ta, vmin)
+        if tau < 0.0:
+            continue
+        tc = ta + tau
+        j = cell_items[q]
+        if tc > bt or (tc == bt and j > bj):
+            continue
+        bx, by = _vel_at(i, tc, snap_vel, snap_time, vel, clock)
+        dx = 0.0
+        dy = 0.0
+        if not dep:
+            dx, dy = _vel_at(j, tc, snap_vel, snap_time, vel, clock)
+        px = xi + wix * tau - (xj + wjx * tau)
+        py = yi + wiy * tau - (yj + wjy * tau)
+        pn = np.sqrt(px * px + py * py)
+        if pn == 0.0 or -((bx - dx) * px + (by - dy) * py) / pn <= vmin:
+            continue
+        bt = tc
+        bj = j
+    return bt, bj
+
+
 @njit(cache=True, parallel=True)
-def pair_candidates(vel, snap_vel, snap_time, clock, lo_x, lo_y, cell, nbuckets, cell_start,
-                    cell_items, sdat, best_t, best_j, vmin):
+def pair_candidates(vel, snap_vel, snap_time, clock, lo_x, lo_y, cell, rows, nbuckets,
+                    cell_start, cell_items, sdat, best_t, best_j, vmin):
     """Earliest contact candidate of every moving ACTIVE particle (prange over the sorted
     participants; see :func:`gather_chords`).
 
@@ -208,46 +263,18 @@ def pair_candidates(vel, snap_vel, snap_time, clock, lo_x, lo_y, cell, nbuckets,
         bt = np.inf
         bj = -1
         for ox in range(-1, 2):
-            for oy in range(-1, 2):
-                cj = cell_hash(ix + ox, iy + oy, nbuckets)
-                for q in range(cell_start[cj], cell_start[cj + 1]):
-                    if q == k:
-                        continue
-                    dep = sdat[q, 7] != 0.0
-                    ta = max(ts_i, sdat[q, 4])
-                    tb = min(te_i, sdat[q, 5])
-                    if tb < ta:
-                        continue
-                    xi = x0i + wix * (ta - ts_i)
-                    yi = y0i + wiy * (ta - ts_i)
-                    wjx = sdat[q, 2]
-                    wjy = sdat[q, 3]
-                    if dep:
-                        xj = sdat[q, 0]
-                        yj = sdat[q, 1]
-                    else:
-                        xj = sdat[q, 0] + wjx * (ta - sdat[q, 4])
-                        yj = sdat[q, 1] + wjy * (ta - sdat[q, 4])
-                    tau = first_contact_time(xi - xj, yi - yj, wix - wjx, wiy - wjy,
-                                             ri + sdat[q, 6], tb - ta, vmin)
-                    if tau < 0.0:
-                        continue
-                    tc = ta + tau
-                    j = cell_items[q]
-                    if tc > bt or (tc == bt and j > bj):
-                        continue
-                    bx, by = _vel_at(i, tc, snap_vel, snap_time, vel, clock)
-                    dx = 0.0
-                    dy = 0.0
-                    if not dep:
-                        dx, dy = _vel_at(j, tc, snap_vel, snap_time, vel, clock)
-                    px = xi + wix * tau - (xj + wjx * tau)
-                    py = yi + wiy * tau - (yj + wjy * tau)
-                    pn = np.sqrt(px * px + py * py)
-                    if pn == 0.0 or -((bx - dx) * px + (by - dy) * py) / pn <= vmin:
-                        continue
-                    bt = tc
-                    bj = j
+            c = cell_hash(ix + ox, iy, rows, nbuckets)
+            if c >= 1 and c + 2 <= nbuckets:        # cells iy−1..iy+1: one bucket range
+                bt, bj = _scan_candidates(k, i, cell_start[c - 1], cell_start[c + 2], x0i,
+                                          y0i, wix, wiy, ts_i, te_i, ri, bt, bj, vel,
+                                          snap_vel, snap_time, clock, cell_items, sdat, vmin)
+            else:                                   # at the fold: bucket by bucket
+                for oy in range(-1, 2):
+                    cj = cell_hash(ix + ox, iy + oy, rows, nbuckets)
+                    bt, bj = _scan_candidates(k, i, cell_start[cj], cell_start[cj + 1], x0i,
+                                              y0i, wix, wiy, ts_i, te_i, ri, bt, bj, vel,
+                                              snap_vel, snap_time, clock, cell_items, sdat,
+                                              vmin)
         best_t[i] = bt
         best_j[i] = bj
 

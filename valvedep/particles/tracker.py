@@ -350,14 +350,15 @@ class Tracker:
         chord = np.hypot(*(ps.pos - self.snap_pos)[mask].T).max()
         cell = float(ps.diameter[mask].max() + chord) * (1 + 1e-9)
         lo = mid[mask].min(axis=0)
+        rows = int((mid[mask, 1].max() - lo[1]) / cell) + 3     # cells per column (+2)
         nb = self.cell_cap
-        build_cells(mid[:, 0], mid[:, 1], mask, lo[0], lo[1], cell, nb, self.cell_start,
-                    self.cell_items, self.pcell)
+        build_cells(mid[:, 0], mid[:, 1], mask, lo[0], lo[1], cell, rows, nb,
+                    self.cell_start, self.cell_items, self.pcell)
         gather_chords(ps.pos, ps.time, ps.diameter, ps.status, self.snap_pos, self.snap_time,
                       self.cell_start, self.cell_items, nb, self.sdat)
         self.best_j[:] = -1
-        pair_candidates(ps.vel, self.snap_vel, self.snap_time, ps.time, lo[0], lo[1], cell, nb,
-                        self.cell_start, self.cell_items, self.sdat, self.best_t, self.best_j,
+        pair_candidates(ps.vel, self.snap_vel, self.snap_time, ps.time, lo[0], lo[1], cell,
+                        rows, nb, self.cell_start, self.cell_items, self.sdat, self.best_t, self.best_j,
                         float(self.prm[P_V_SLIDE]))
         return resolve_pairs(ps.pos, ps.vel, ps.time, ps.status, self.snap_pos, self.snap_vel,
                              self.snap_time, self.best_t, self.best_j, self.ev_kind,
