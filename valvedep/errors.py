@@ -33,7 +33,17 @@ class GeometryError(InputError):
 
 
 class SolverError(ValvedepError):
-    """A numerical solve failed (divergence, singular system); carries the last residual."""
+    """A numerical solve failed (divergence, singular system).
+
+    ``residual`` is the last relative residual and ``reached`` the fraction of the target
+    Reynolds number a continuation reached (None when not known).
+    """
+
+    def __init__(self, message: str, *, residual: float | None = None,
+                 reached: float | None = None):
+        super().__init__(message)
+        self.residual = residual
+        self.reached = reached
 
 
 class FuelModelError(InputError):

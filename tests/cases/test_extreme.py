@@ -49,6 +49,9 @@ EXTREMES = {
     "low-pressure-1kPa": dict(drive={"pressure_drop": "1 kPa"}),
     "clearance-1um": dict(geometry={"gap": "1 um"}, colloid={"d_max": "30 um"}),
     "clearance-30um": dict(geometry={"gap": "30 um", "chamber_depth": "60 um"}),
+    "clearance-50um": dict(geometry={"gap": "50 um", "chamber_depth": "0.1 mm"}),
+    "particles-up-to-60um": dict(geometry={"chamber_depth": "0.1 mm"},
+                                 colloid={"d_min": "0.1 um", "d_max": "60 um"}),
     "spool-moving-no-pressure": dict(drive={"pressure_drop": 0.0, "spool_velocity": "0.5 m/s"}),
 }
 
@@ -87,3 +90,19 @@ def test_impacts_exactly_at_the_sticking_and_yield_velocities():
     assert base["condition"] == 2
     assert at_vs["mode"] == "plastic"         # V_n ≥ V_s is plastic in condition 2
     assert at_vy["mode"] == "elastic" and at_vy["outcome"] == "adhere"   # V_y < V_s: sticks
+
+
+@pytest.mark.slow
+def test_35_MPa_either_converges_or_names_the_reynolds_number():
+    """Δp = 35 MPa over a 0.3 mm land (Re_gap ≈ 750): Newton with continuation converges, or
+    fails with a SolverError naming the Reynolds number it reached."""
+    from valvedep import SolverError
+    try:
+        s = run_case(scene(drive={"pressure_drop": "35 MPa"}, physics={"navier_stokes": True},
+                           numerics={"particles": 50}), write=False)
+    except SolverError as exc:
+        assert "Reynolds number" in str(exc) and "Re" in str(exc)
+        import re
+        assert re.search(r"Re\w* [=≈] ?\d", str(exc)), str(exc)
+    else:
+        check_sane(s)

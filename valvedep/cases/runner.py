@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
-from ..errors import CaseError
+from ..errors import CaseError, SolverError
 from ..particles.materials import get_material
 from .colloid import ColloidGeneration
 from .scene import build_domain  # noqa: F401  (re-exported: cases.runner.build_domain)
@@ -303,7 +303,14 @@ def _run_once(case: Case, gap: float, progress: Progress, timings: dict, use_cac
     ns = pre.decisions["navier_stokes"][0]
     progress.stage(f"solving the flow ({'Navier-Stokes' if ns else 'Stokes'}, "
                    f"{domain.n_elements} elements){tag}")
-    flow, cached = solve_flow(case, domain, fluid, ns, gap, use_cache)
+    try:
+        flow, cached = solve_flow(case, domain, fluid, ns, gap, use_cache)
+    except SolverError as exc:
+        Re = pre.numbers["gap_reynolds"]
+        reached = (f", reached about Re_gap = {exc.reached * Re:.3g}" if exc.reached is not None
+                   else "")
+        raise SolverError(f"{exc} [target gap Reynolds number Re_gap = {Re:.3g} (lubrication "
+                          f"estimate){reached}]", residual=exc.residual, reached=exc.reached) from None
     timings["flow"] = timings.get("flow", 0.0) + time.perf_counter() - t0
 
     t0 = time.perf_counter()
