@@ -46,6 +46,10 @@ def _display(key: str, unit: str):
     return key + (f" ({unit})" if unit else ""), lambda v: v
 
 
+def _short(v: float) -> str:
+    return f"{v:.3g}" if 1e-2 <= abs(v) < 1e3 else f"{v:.1e}".replace("e+0", "e").replace("e-0", "e-")
+
+
 def _value_label(axis, v) -> str:
     label, f = _display(axis.key, axis.unit)
     unit = label.rsplit("(", 1)[-1].rstrip(")") if "(" in label else ""
@@ -151,6 +155,7 @@ def _heatmap(path, case, x, y, rows) -> Path:
     fig.colorbar(m, ax=axs[0], label="risk index")
     axs[0].set_title(f"risk index over the {case.output.horizon_h:g} h horizon")
     fin = np.isfinite(tts) & (tts > 0)
+    norm = None
     if fin.any():
         lo, hi = tts[fin].min(), tts[fin].max()
         norm = LogNorm(vmin=lo, vmax=hi if hi > lo else lo * 10)
@@ -165,8 +170,9 @@ def _heatmap(path, case, x, y, rows) -> Path:
                 axs[0].text(i, j, f"{r:.2g}", ha="center", va="center", fontsize=7,
                             color="w" if r > 0.5 else "k")
             if not np.isnan(t):
-                axs[1].text(i, j, "∞" if not np.isfinite(t) else f"{t:.2g}", ha="center",
-                            va="center", fontsize=7, color="w" if fin[j, i] else "k")
+                light = fin[j, i] and norm is not None and norm(t) > 0.6   # yellow cells
+                axs[1].text(i, j, "∞" if not np.isfinite(t) else _short(t), ha="center",
+                            va="center", fontsize=7, color="w" if fin[j, i] and not light else "k")
     for ax in axs:
         ax.set_xticks(range(len(xs)), [f"{v:.4g}" for v in xs[ox]])
         ax.set_yticks(range(len(ys)), [f"{v:.4g}" for v in ys[oy]])
@@ -178,11 +184,15 @@ def _heatmap(path, case, x, y, rows) -> Path:
 
 # --- accuracy --------------------------------------------------------------------------------
 def pareto_figure(path, records: list[dict], case_name: str) -> Path:
-    """Relative error against run time, one panel per quantity of interest, one line per knob."""
+    """Relative error against run time, one panel per quantity of interest, one line per knob;
+    open markers: the 95 % Monte Carlo half-width relative to the value (the noise floor)."""
     plt = _plt()
     qois = list(dict.fromkeys(r["qoi"] for r in records))
-    fig, axs = plt.subplots(1, len(qois), figsize=(5 * len(qois), 4.4), constrained_layout=True)
-    axs = np.atleast_1d(axs)
+    ncol = 2
+    nrow = math.ceil(len(qois) / ncol)
+    fig, axs = plt.subplots(nrow, ncol, figsize=(12, 4.2 * nrow), constrained_layout=True)
+    axs = np.atleast_1d(axs).ravel()
+    floor = 1e-6
     for ax, q in zip(axs, qois):
         for k, knob in enumerate(dict.fromkeys(r["knob"] for r in records)):
             rs = [r for r in records if r["qoi"] == q and r["knob"] == knob and not r["reference"]]
@@ -190,25 +200,27 @@ def pareto_figure(path, records: list[dict], case_name: str) -> Path:
                 continue
             t = np.array([r["seconds"] for r in rs])
             e = np.array([abs(r["rel_error"]) for r in rs])
-            floor = 1e-6
             ax.plot(t, np.maximum(e, floor), "o-", color=f"C{k}", label=knob)
             for r, ti, ei in zip(rs, t, e):
-                ax.annotate(str(r["level"]), (ti, max(ei, floor)), fontsize=7,
-                            textcoords="offset points", xytext=(3, 3))
-            ci = [r for r in rs if r.get("ci95") is not None and r["value"]]
-            for r in ci:
-                half = r["ci95"] / abs(r["value"]) if r["value"] else 0
-                ax.plot([r["seconds"]] * 2, [max(floor, 1e-3 * half), half], color=f"C{k}",
-                        alpha=0.25, lw=4)
+                short = r["label"].split("/")[-1] if knob == "dt" else str(r["level"])
+                ax.annotate(("N=" if knob == "dt" else "") + short, (ti, max(ei, floor)),
+                            fontsize=7, textcoords="offset points", xytext=(3, 3))
+            ci = [(r["seconds"], r["ci95"] / abs(r["value"])) for r in rs
+                  if r.get("ci95") is not None and r["value"]]
+            if ci:
+                ax.plot(*zip(*ci), "o", mfc="none", mec=f"C{k}", ms=9,
+                        label=f"{knob}: 95 % half-width")
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("run time (s)")
         ax.set_ylabel("|relative error| against the finest level")
         ax.set_title(q)
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=8)
-    fig.suptitle(f"{case_name}: error against run time (bars: 95 % Monte Carlo half-width "
-                 f"relative to the value; errors below 1e-6 drawn at 1e-6)")
+        ax.legend(fontsize=7)
+    for ax in axs[len(qois):]:
+        ax.set_visible(False)
+    fig.suptitle(f"{case_name}: error against run time (each knob refined alone; errors below "
+                 f"{floor:g} drawn at {floor:g})")
     return _save(fig, path)
 
 
@@ -246,13 +258,18 @@ def colloid_figure(path, model=None, heating_time: float = 8 * 3600.0) -> Path:
         mk, fc = marks[what]
         for ax, yv in ((axs[0], c), (axs[1], fo)):
             ax.plot(t, yv, mk, ms=9, mfc=fc, mec="k", zorder=5)
-        axs[0].annotate(f"{t:g} °C: {what}\n(model {c:.2g} mg/L)", (t, c), fontsize=7,
-                        textcoords="offset points", xytext=(-10, 18 + 12 * (t == 120)),
-                        ha="right" if t > 100 else "left")
+        axs[0].annotate(f"{t:g} °C", (t, c), fontsize=8, textcoords="offset points",
+                        xytext=(-4, 10), ha="right")
+    table = "\n".join(f"{t:g} °C: {what} — model {c:.2g} mg/L"
+                      for (t, what), c in zip(OBSERVATIONS, c_obs))
+    axs[0].text(0.02, 0.60, "observed after 8 h / model C(T, 8 h):\n" + table,
+                transform=axs[0].transAxes, fontsize=7.5, va="top",
+                bbox=dict(boxstyle="round", fc="w", ec="0.7"))
     for what, (mk, fc) in marks.items():
         axs[0].plot([], [], mk, mfc=fc, mec="k", label=f"observed (8 h): {what}")
     axs[0].set_ylabel("visible colloid concentration (mg/L)")
-    axs[0].set_ylim(-1, max(40.0, c_obs.max() * 3))
+    axs[0].set_ylim(-1, max(40.0, c_obs.max() * 4))
+    axs[0].set_xlim(40, 150)
     axs[0].set_title(f"C(T, t) = max(0, k0·exp(−Ea/RT)·t − C*), Ea = "
                      f"{model.activation_energy / 1e3:g} kJ/mol")
     axs[1].set_yscale("log")
