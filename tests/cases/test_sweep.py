@@ -257,3 +257,11 @@ def test_outputs_csv_h5_and_figures(local_sweep):
     for name in ("sweep-lines.png", "sweep-heatmap.png"):
         assert (out / name).stat().st_size > 10_000
     assert not [p for p in out.rglob("*") if ".tmp" in p.name]
+
+
+def test_scheduler_without_dask_is_a_clear_error(monkeypatch, tmp_path):
+    monkeypatch.setitem(sys.modules, "distributed", None)     # import distributed fails
+    with pytest.raises(ValvedepError, match=r"valvedep\[dask\]"):
+        run_sweep(small(), build_axes(small(), ["fuel.temperature=100"]), tmp_path,
+                  scheduler="tcp://127.0.0.1:8786", figures=False)
+    assert not list((tmp_path / "points").glob("*.json"))
