@@ -65,6 +65,8 @@ SLIDE_GAP = 1e-6
 #: Consecutive grazing contacts (without a free sub-step between them) after which a sliding
 #: particle is taken to be wedged between two walls by the flow, and BLOCKED.
 MAX_SLIDE_CONTACTS = 50
+#: Particles per block of :func:`advance_step`'s parallel loop (one compiled call each).
+BLOCK = 256
 
 
 @njit(cache=True)
@@ -107,247 +109,80 @@ def local_gap(x, y, e, vx, vy, r, origin, inv, neighbors, elements, grid, gstart
 
 
 @njit(cache=True)
-def advance_one(i, t_end, pos, vel, diam, rho, status, reason, elem, clock, fate_time,
-                fate_pos, fate_tag, ev_kind, ev_other, nsub_out, origin, inv, size, neighbors,
-                elements, elem_p2, velocity, pressure, grid, gstart, gitems, wstart, witems,
-                wlow, segs, seg_tags, wvel, gaps, prm):
-    """Advance particle i from ``clock[i]`` to ``t_end`` (or to its first contact/fate)."""
-    ev_kind[i] = EV_NONE
-    ev_other[i] = -1
-    x = pos[i, 0]
-    y = pos[i, 1]
-    vx = vel[i, 0]
-    vy = vel[i, 1]
-    d = diam[i]
-    r = 0.5 * d
-    rp = rho[i]
-    t = clock[i]
-    lim = r * (1.0 - CONTACT_TOL)
-    # walls farther than this do not matter to this particle (drag factors, contact)
-    dmax = r * (2.0 * prm[P_WALL_RANGE] if prm[P_WALL] != 0.0 else 1.0) * 1.01
-    e, l1, l2 = locate(x, y, elem[i], origin, inv, neighbors, grid, gstart, gitems)
-    if e < 0:
-        status[i] = st.ERROR
-        reason[i] = st.OUTSIDE_MESH
-        fate_time[i] = t
-        fate_pos[i, 0] = x
-        fate_pos[i, 1] = y
-        return
-    # ---- seat: a particle overlapping a wall (started on it, at a corner, after a merge)
-    # is pushed out along the wall normal; one wedged between walls is BLOCKED.
-    s1, d1, tp, nx, ny, s2, d2 = nearest_walls(x, y, grid_cell(x, y, grid), wstart, witems, wlow,
-                                               segs, dmax)
-    it = 0
-    while s1 >= 0 and d1 < lim and it < 8:
-        push = r - d1
-        x += nx * push
-        y += ny * push
-        s1, d1, tp, nx, ny, s2, d2 = nearest_walls(x, y, grid_cell(x, y, grid), wstart,
-                                                   witems, wlow, segs, dmax)
-        it += 1
-    if s1 >= 0 and d1 < lim:
+def advance_block(k0, k1, order, t_end, pos, vel, diam, rho, status, reason, elem, clock,
+                  fate_time, fate_pos, fate_tag, ev_kind, ev_other, nsub_out, snap_pos,
+                  snap_vel, snap_time, origin, inv, size, neighbors, elements, elem_p2,
+                  velocity, pressure, grid, gstart, gitems, wstart, witems, wlow, segs,
+                  seg_tags, wvel, gaps, prm):
+    """Advance the particles ``order[k0:k1]`` from ``clock[i]`` to ``t_end`` (or to their
+    first contact/fate), after copying their state into the snapshot arrays.
+
+    One call per block of particles rather than per particle: every call of a compiled
+    function costs two atomic reference-count updates per array argument (here 37), which
+    also serialise the memory reads around them and bounce a shared cache line between
+    threads.
+    """
+    for k in range(k0, k1):
+        i = order[k]
+        snap_pos[i, 0] = pos[i, 0]
+        snap_pos[i, 1] = pos[i, 1]
+        snap_vel[i, 0] = vel[i, 0]
+        snap_vel[i, 1] = vel[i, 1]
+        snap_time[i] = clock[i]
+        ev_kind[i] = EV_NONE
+        ev_other[i] = -1
+        if status[i] != st.ACTIVE or not clock[i] < t_end:
+            continue
         x = pos[i, 0]
         y = pos[i, 1]
-        status[i] = st.BLOCKED
-        fate_time[i] = t
-        fate_pos[i, 0] = x
-        fate_pos[i, 1] = y
-        fate_tag[i] = seg_tags[s1]
-        return
-    if it > 0:
-        e, l1, l2 = locate(x, y, e, origin, inv, neighbors, grid, gstart, gitems)
+        vx = vel[i, 0]
+        vy = vel[i, 1]
+        d = diam[i]
+        r = 0.5 * d
+        rp = rho[i]
+        t = clock[i]
+        lim = r * (1.0 - CONTACT_TOL)
+        # walls farther than this do not matter to this particle (drag factors, contact)
+        dmax = r * (2.0 * prm[P_WALL_RANGE] if prm[P_WALL] != 0.0 else 1.0) * 1.01
+        e, l1, l2 = locate(x, y, elem[i], origin, inv, neighbors, grid, gstart, gitems)
         if e < 0:
             status[i] = st.ERROR
             reason[i] = st.OUTSIDE_MESH
             fate_time[i] = t
-            fate_pos[i, 0] = pos[i, 0]
-            fate_pos[i, 1] = pos[i, 1]
-            return
-    gap_check = prm[P_GAP_CHECK] != 0.0 and d > prm[P_GAP_MIN]
-    if gap_check:
-        if local_gap(x, y, e, vx, vy, r, origin, inv, neighbors, elements, grid, gstart,
-                     gitems, gaps) < d:
+            fate_pos[i, 0] = x
+            fate_pos[i, 1] = y
+            continue
+        # ---- seat: a particle overlapping a wall (started on it, at a corner, after a merge)
+        # is pushed out along the wall normal; one wedged between walls is BLOCKED.
+        s1, d1, tp, nx, ny, s2, d2 = nearest_walls(x, y, grid_cell(x, y, grid), wstart, witems, wlow,
+                                                   segs, dmax)
+        it = 0
+        while s1 >= 0 and d1 < lim and it < 8:
+            push = r - d1
+            x += nx * push
+            y += ny * push
+            s1, d1, tp, nx, ny, s2, d2 = nearest_walls(x, y, grid_cell(x, y, grid), wstart,
+                                                       witems, wlow, segs, dmax)
+            it += 1
+        if s1 >= 0 and d1 < lim:
+            x = pos[i, 0]
+            y = pos[i, 1]
             status[i] = st.BLOCKED
             fate_time[i] = t
             fate_pos[i, 0] = x
             fate_pos[i, 1] = y
-            fate_tag[i] = seg_tags[s1] if s1 >= 0 else st.NO_TAG
-            pos[i, 0] = x
-            pos[i, 1] = y
-            elem[i] = e
-            return
-    v_slide = prm[P_V_SLIDE]
-    jammed = 0
-    order2 = prm[P_ORDER] >= 2.0
-    cfl = prm[P_CFL]
-    max_sub = int(prm[P_MAX_SUB])
-    nsub = 0
-    while t < t_end:
-        if nsub >= max_sub:
-            status[i] = st.ERROR
-            reason[i] = st.SUBSTEP_LIMIT
-            fate_time[i] = t
-            fate_pos[i, 0] = x
-            fate_pos[i, 1] = y
-            break
-        nsub += 1
-        ux, uy, uxx, uxy, uyx, uyy, sgx, sgy, ok = fluid_at(
-            x, y, e, l1, l2, inv, elements, elem_p2, velocity, pressure, prm)
-        if not ok:
-            status[i] = st.ERROR
-            reason[i] = st.NONFINITE_FIELD
-            fate_time[i] = t
-            fate_pos[i, 0] = x
-            fate_pos[i, 1] = y
-            break
-        tau_n, tau_t, ax, ay = relaxation(ux, uy, uxx, uxy, uyx, uyy, sgx, sgy, vx, vy, d,
-                                          rp, d1, d2, nx, ny, prm)
-        w0x, w0y = target_velocity(ux, uy, ax, ay, tau_n, tau_t, nx, ny)
-        sliding = False
-        if s1 >= 0 and d1 < r * (1.0 + SLIDE_GAP):
-            uwx = wvel[s1, 0]
-            uwy = wvel[s1, 1]
-            wn = (w0x - uwx) * nx + (w0y - uwy) * ny
-            vn = (vx - uwx) * nx + (vy - uwy) * ny
-            if wn < 0.0 and vn >= -v_slide:           # pressed onto the wall: slide
-                sliding = True
-                w0x -= wn * nx
-                w0y -= wn * ny
-                if vn < 0.0:
-                    vx -= vn * nx
-                    vy -= vn * ny
-        speed = max(np.sqrt(vx * vx + vy * vy), np.sqrt(ux * ux + uy * uy),
-                    np.sqrt(w0x * w0x + w0y * w0y))
-        h = t_end - t
-        full = True
-        if speed * h > cfl * size[e]:
-            h = cfl * size[e] / speed
-            full = False
-        kx = 0.0
-        ky = 0.0
-        x1, y1, vx1, vy1 = relax_2d(x, y, vx, vy, w0x, w0y, 0.0, 0.0, tau_n, tau_t, nx, ny, h)
-        ep = e
-        if order2:
-            ep, p1, p2 = locate(x1, y1, e, origin, inv, neighbors, grid, gstart, gitems)
-            if ep >= 0:
-                qx, qy, qxx, qxy, qyx, qyy, rgx, rgy, ok = fluid_at(
-                    x1, y1, ep, p1, p2, inv, elements, elem_p2, velocity, pressure, prm)
-                if not ok:
-                    status[i] = st.ERROR
-                    reason[i] = st.NONFINITE_FIELD
-                    fate_time[i] = t
-                    fate_pos[i, 0] = x
-                    fate_pos[i, 1] = y
-                    break
-                tq_n, tq_t, bx, by = relaxation(qx, qy, qxx, qxy, qyx, qyy, rgx, rgy, vx1,
-                                                vy1, d, rp, d1, d2, nx, ny, prm)
-                w1x, w1y = target_velocity(qx, qy, bx, by, tau_n, tau_t, nx, ny)
-                if sliding:
-                    wn = (w1x - wvel[s1, 0]) * nx + (w1y - wvel[s1, 1]) * ny
-                    if wn < 0.0:
-                        w1x -= wn * nx
-                        w1y -= wn * ny
-                kx = (w1x - w0x) / h
-                ky = (w1y - w0y) / h
-                x1, y1, vx1, vy1 = relax_2d(x, y, vx, vy, w0x, w0y, kx, ky, tau_n, tau_t,
-                                            nx, ny, h)
-        if not np.isfinite(x1 + y1 + vx1 + vy1):
-            status[i] = st.ERROR
-            reason[i] = st.NONFINITE_STATE
-            fate_time[i] = t
-            fate_pos[i, 0] = x
-            fate_pos[i, 1] = y
-            break
-        e1, m1, m2 = locate(x1, y1, ep, origin, inv, neighbors, grid, gstart, gitems)
-        c1 = grid_cell(x1, y1, grid)
-        q1, qd1, qt, qnx, qny, q2, qd2 = nearest_walls(x1, y1, c1, wstart, witems, wlow, segs, dmax)
-        if e1 < 0 or (q1 >= 0 and qd1 < lim):
-            # ---- first contact (or first exit) inside the sub-step, by bisection
-            lo = 0.0
-            hi = h
-            for _ in range(BISECTIONS):
-                mid = 0.5 * (lo + hi)
-                xm, ym, vmx, vmy = relax_2d(x, y, vx, vy, w0x, w0y, kx, ky, tau_n, tau_t,
-                                            nx, ny, mid)
-                em, a1, a2 = locate(xm, ym, e, origin, inv, neighbors, grid, gstart, gitems)
-                dm = np.inf
-                if em >= 0:
-                    sm, dm, tm, mx, my, sm2, dm2 = nearest_walls(
-                        xm, ym, grid_cell(xm, ym, grid), wstart, witems, wlow, segs, dmax)
-                if em < 0 or dm < lim:
-                    hi = mid
-                else:
-                    lo = mid
-            xl, yl, vlx, vly = relax_2d(x, y, vx, vy, w0x, w0y, kx, ky, tau_n, tau_t, nx,
-                                        ny, lo)
-            xh, yh, vhx, vhy = relax_2d(x, y, vx, vy, w0x, w0y, kx, ky, tau_n, tau_t, nx,
-                                        ny, hi)
-            el, a1, a2 = locate(xl, yl, e, origin, inv, neighbors, grid, gstart, gitems)
-            if el < 0:
-                el = e
-            sh, dh, th, hx, hy, sh2, dh2 = nearest_walls(xh, yh, grid_cell(xh, yh, grid),
-                                                         wstart, witems, wlow, segs, dmax)
-            x = xl
-            y = yl
-            vx = vlx
-            vy = vly
-            e = el
-            t = t + lo
-            if sh >= 0 and dh < r * (1.0 + 1e-6):
-                dc, tc_, ccx, ccy = segment_closest(x, y, segs[sh, 0, 0], segs[sh, 0, 1],
-                                                    segs[sh, 1, 0], segs[sh, 1, 1])
-                cnx = (x - ccx) / dc
-                cny = (y - ccy) / dc
-                vn = (vx - wvel[sh, 0]) * cnx + (vy - wvel[sh, 1]) * cny
-                if -vn > v_slide:
-                    ev_kind[i] = EV_WALL
-                    ev_other[i] = sh
-                    break
-                # a grazing contact: slide on (see the module docstring)
-                if vn < 0.0:
-                    vx -= vn * cnx
-                    vy -= vn * cny
-                jammed += 1
-                l1, l2 = barycentric(x, y, e, origin, inv)
-                s1, d1, tp, nx, ny, s2, d2 = nearest_walls(x, y, grid_cell(x, y, grid),
-                                                           wstart, witems, wlow, segs, dmax)
-                if gap_check:
-                    if local_gap(x, y, e, vx, vy, r, origin, inv, neighbors, elements, grid,
-                                 gstart, gitems, gaps) < d:
-                        status[i] = st.BLOCKED
-                        fate_time[i] = t
-                        fate_pos[i, 0] = x
-                        fate_pos[i, 1] = y
-                        fate_tag[i] = seg_tags[sh]
-                        break
-                if jammed > MAX_SLIDE_CONTACTS:     # wedged: pressed into two walls
-                    status[i] = st.BLOCKED
-                    fate_time[i] = t
-                    fate_pos[i, 0] = x
-                    fate_pos[i, 1] = y
-                    fate_tag[i] = seg_tags[sh]
-                    break
-                continue
-            else:
-                status[i] = st.ESCAPED
+            fate_tag[i] = seg_tags[s1]
+            continue
+        if it > 0:
+            e, l1, l2 = locate(x, y, e, origin, inv, neighbors, grid, gstart, gitems)
+            if e < 0:
+                status[i] = st.ERROR
+                reason[i] = st.OUTSIDE_MESH
                 fate_time[i] = t
-                fate_pos[i, 0] = xh
-                fate_pos[i, 1] = yh
-            break
-        jammed = 0
-        x = x1
-        y = y1
-        vx = vx1
-        vy = vy1
-        e = e1
-        l1 = m1
-        l2 = m2
-        s1 = q1
-        d1 = qd1
-        nx = qnx
-        ny = qny
-        d2 = qd2
-        t = t_end if full else t + h
+                fate_pos[i, 0] = pos[i, 0]
+                fate_pos[i, 1] = pos[i, 1]
+                continue
+        gap_check = prm[P_GAP_CHECK] != 0.0 and d > prm[P_GAP_MIN]
         if gap_check:
             if local_gap(x, y, e, vx, vy, r, origin, inv, neighbors, elements, grid, gstart,
                          gitems, gaps) < d:
@@ -356,14 +191,198 @@ def advance_one(i, t_end, pos, vel, diam, rho, status, reason, elem, clock, fate
                 fate_pos[i, 0] = x
                 fate_pos[i, 1] = y
                 fate_tag[i] = seg_tags[s1] if s1 >= 0 else st.NO_TAG
+                pos[i, 0] = x
+                pos[i, 1] = y
+                elem[i] = e
+                continue
+        v_slide = prm[P_V_SLIDE]
+        jammed = 0
+        order2 = prm[P_ORDER] >= 2.0
+        cfl = prm[P_CFL]
+        max_sub = int(prm[P_MAX_SUB])
+        nsub = 0
+        while t < t_end:
+            if nsub >= max_sub:
+                status[i] = st.ERROR
+                reason[i] = st.SUBSTEP_LIMIT
+                fate_time[i] = t
+                fate_pos[i, 0] = x
+                fate_pos[i, 1] = y
                 break
-    pos[i, 0] = x
-    pos[i, 1] = y
-    vel[i, 0] = vx
-    vel[i, 1] = vy
-    elem[i] = e
-    clock[i] = t
-    nsub_out[i] += nsub
+            nsub += 1
+            ux, uy, uxx, uxy, uyx, uyy, sgx, sgy, ok = fluid_at(
+                x, y, e, l1, l2, inv, elements, elem_p2, velocity, pressure, prm)
+            if not ok:
+                status[i] = st.ERROR
+                reason[i] = st.NONFINITE_FIELD
+                fate_time[i] = t
+                fate_pos[i, 0] = x
+                fate_pos[i, 1] = y
+                break
+            tau_n, tau_t, ax, ay = relaxation(ux, uy, uxx, uxy, uyx, uyy, sgx, sgy, vx, vy, d,
+                                              rp, d1, d2, nx, ny, prm)
+            w0x, w0y = target_velocity(ux, uy, ax, ay, tau_n, tau_t, nx, ny)
+            sliding = False
+            if s1 >= 0 and d1 < r * (1.0 + SLIDE_GAP):
+                uwx = wvel[s1, 0]
+                uwy = wvel[s1, 1]
+                wn = (w0x - uwx) * nx + (w0y - uwy) * ny
+                vn = (vx - uwx) * nx + (vy - uwy) * ny
+                if wn < 0.0 and vn >= -v_slide:           # pressed onto the wall: slide
+                    sliding = True
+                    w0x -= wn * nx
+                    w0y -= wn * ny
+                    if vn < 0.0:
+                        vx -= vn * nx
+                        vy -= vn * ny
+            speed = max(np.sqrt(vx * vx + vy * vy), np.sqrt(ux * ux + uy * uy),
+                        np.sqrt(w0x * w0x + w0y * w0y))
+            h = t_end - t
+            full = True
+            if speed * h > cfl * size[e]:
+                h = cfl * size[e] / speed
+                full = False
+            kx = 0.0
+            ky = 0.0
+            x1, y1, vx1, vy1 = relax_2d(x, y, vx, vy, w0x, w0y, 0.0, 0.0, tau_n, tau_t, nx, ny, h)
+            ep = e
+            if order2:
+                ep, p1, p2 = locate(x1, y1, e, origin, inv, neighbors, grid, gstart, gitems)
+                if ep >= 0:
+                    qx, qy, qxx, qxy, qyx, qyy, rgx, rgy, ok = fluid_at(
+                        x1, y1, ep, p1, p2, inv, elements, elem_p2, velocity, pressure, prm)
+                    if not ok:
+                        status[i] = st.ERROR
+                        reason[i] = st.NONFINITE_FIELD
+                        fate_time[i] = t
+                        fate_pos[i, 0] = x
+                        fate_pos[i, 1] = y
+                        break
+                    tq_n, tq_t, bx, by = relaxation(qx, qy, qxx, qxy, qyx, qyy, rgx, rgy, vx1,
+                                                    vy1, d, rp, d1, d2, nx, ny, prm)
+                    w1x, w1y = target_velocity(qx, qy, bx, by, tau_n, tau_t, nx, ny)
+                    if sliding:
+                        wn = (w1x - wvel[s1, 0]) * nx + (w1y - wvel[s1, 1]) * ny
+                        if wn < 0.0:
+                            w1x -= wn * nx
+                            w1y -= wn * ny
+                    kx = (w1x - w0x) / h
+                    ky = (w1y - w0y) / h
+                    x1, y1, vx1, vy1 = relax_2d(x, y, vx, vy, w0x, w0y, kx, ky, tau_n, tau_t,
+                                                nx, ny, h)
+            if not np.isfinite(x1 + y1 + vx1 + vy1):
+                status[i] = st.ERROR
+                reason[i] = st.NONFINITE_STATE
+                fate_time[i] = t
+                fate_pos[i, 0] = x
+                fate_pos[i, 1] = y
+                break
+            e1, m1, m2 = locate(x1, y1, ep, origin, inv, neighbors, grid, gstart, gitems)
+            c1 = grid_cell(x1, y1, grid)
+            q1, qd1, qt, qnx, qny, q2, qd2 = nearest_walls(x1, y1, c1, wstart, witems, wlow, segs, dmax)
+            if e1 < 0 or (q1 >= 0 and qd1 < lim):
+                # ---- first contact (or first exit) inside the sub-step, by bisection
+                lo = 0.0
+                hi = h
+                for _ in range(BISECTIONS):
+                    mid = 0.5 * (lo + hi)
+                    xm, ym, vmx, vmy = relax_2d(x, y, vx, vy, w0x, w0y, kx, ky, tau_n, tau_t,
+                                                nx, ny, mid)
+                    em, a1, a2 = locate(xm, ym, e, origin, inv, neighbors, grid, gstart, gitems)
+                    dm = np.inf
+                    if em >= 0:
+                        sm, dm, tm, mx, my, sm2, dm2 = nearest_walls(
+                            xm, ym, grid_cell(xm, ym, grid), wstart, witems, wlow, segs, dmax)
+                    if em < 0 or dm < lim:
+                        hi = mid
+                    else:
+                        lo = mid
+                xl, yl, vlx, vly = relax_2d(x, y, vx, vy, w0x, w0y, kx, ky, tau_n, tau_t, nx,
+                                            ny, lo)
+                xh, yh, vhx, vhy = relax_2d(x, y, vx, vy, w0x, w0y, kx, ky, tau_n, tau_t, nx,
+                                            ny, hi)
+                el, a1, a2 = locate(xl, yl, e, origin, inv, neighbors, grid, gstart, gitems)
+                if el < 0:
+                    el = e
+                sh, dh, th, hx, hy, sh2, dh2 = nearest_walls(xh, yh, grid_cell(xh, yh, grid),
+                                                             wstart, witems, wlow, segs, dmax)
+                x = xl
+                y = yl
+                vx = vlx
+                vy = vly
+                e = el
+                t = t + lo
+                if sh >= 0 and dh < r * (1.0 + 1e-6):
+                    dc, tc_, ccx, ccy = segment_closest(x, y, segs[sh, 0, 0], segs[sh, 0, 1],
+                                                        segs[sh, 1, 0], segs[sh, 1, 1])
+                    cnx = (x - ccx) / dc
+                    cny = (y - ccy) / dc
+                    vn = (vx - wvel[sh, 0]) * cnx + (vy - wvel[sh, 1]) * cny
+                    if -vn > v_slide:
+                        ev_kind[i] = EV_WALL
+                        ev_other[i] = sh
+                        break
+                    # a grazing contact: slide on (see the module docstring)
+                    if vn < 0.0:
+                        vx -= vn * cnx
+                        vy -= vn * cny
+                    jammed += 1
+                    l1, l2 = barycentric(x, y, e, origin, inv)
+                    s1, d1, tp, nx, ny, s2, d2 = nearest_walls(x, y, grid_cell(x, y, grid),
+                                                               wstart, witems, wlow, segs, dmax)
+                    if gap_check:
+                        if local_gap(x, y, e, vx, vy, r, origin, inv, neighbors, elements, grid,
+                                     gstart, gitems, gaps) < d:
+                            status[i] = st.BLOCKED
+                            fate_time[i] = t
+                            fate_pos[i, 0] = x
+                            fate_pos[i, 1] = y
+                            fate_tag[i] = seg_tags[sh]
+                            break
+                    if jammed > MAX_SLIDE_CONTACTS:     # wedged: pressed into two walls
+                        status[i] = st.BLOCKED
+                        fate_time[i] = t
+                        fate_pos[i, 0] = x
+                        fate_pos[i, 1] = y
+                        fate_tag[i] = seg_tags[sh]
+                        break
+                    continue
+                else:
+                    status[i] = st.ESCAPED
+                    fate_time[i] = t
+                    fate_pos[i, 0] = xh
+                    fate_pos[i, 1] = yh
+                break
+            jammed = 0
+            x = x1
+            y = y1
+            vx = vx1
+            vy = vy1
+            e = e1
+            l1 = m1
+            l2 = m2
+            s1 = q1
+            d1 = qd1
+            nx = qnx
+            ny = qny
+            d2 = qd2
+            t = t_end if full else t + h
+            if gap_check:
+                if local_gap(x, y, e, vx, vy, r, origin, inv, neighbors, elements, grid, gstart,
+                             gitems, gaps) < d:
+                    status[i] = st.BLOCKED
+                    fate_time[i] = t
+                    fate_pos[i, 0] = x
+                    fate_pos[i, 1] = y
+                    fate_tag[i] = seg_tags[s1] if s1 >= 0 else st.NO_TAG
+                    break
+        pos[i, 0] = x
+        pos[i, 1] = y
+        vel[i, 0] = vx
+        vel[i, 1] = vy
+        elem[i] = e
+        clock[i] = t
+        nsub_out[i] += nsub
 
 
 @njit(cache=True, parallel=True)
@@ -379,17 +398,10 @@ def advance_step(t_end, pos, vel, diam, rho, status, reason, elem, clock, fate_t
     (n, 2) and ``snap_time`` (n,) for the particle–particle narrow phase.
     """
     n = pos.shape[0]
-    for k in prange(n):
-        i = order[k]
-        snap_pos[i, 0] = pos[i, 0]
-        snap_pos[i, 1] = pos[i, 1]
-        snap_vel[i, 0] = vel[i, 0]
-        snap_vel[i, 1] = vel[i, 1]
-        snap_time[i] = clock[i]
-        ev_kind[i] = EV_NONE
-        ev_other[i] = -1
-        if status[i] == st.ACTIVE and clock[i] < t_end:
-            advance_one(i, t_end, pos, vel, diam, rho, status, reason, elem, clock,
-                        fate_time, fate_pos, fate_tag, ev_kind, ev_other, nsub_out, origin, inv, size,
-                        neighbors, elements, elem_p2, velocity, pressure, grid, gstart,
-                        gitems, wstart, witems, wlow, segs, seg_tags, wvel, gaps, prm)
+    nblocks = (n + BLOCK - 1) // BLOCK
+    for b in prange(nblocks):
+        advance_block(b * BLOCK, min(n, (b + 1) * BLOCK), order, t_end, pos, vel, diam, rho,
+                      status, reason, elem, clock, fate_time, fate_pos, fate_tag, ev_kind,
+                      ev_other, nsub_out, snap_pos, snap_vel, snap_time, origin, inv, size,
+                      neighbors, elements, elem_p2, velocity, pressure, grid, gstart, gitems,
+                      wstart, witems, wlow, segs, seg_tags, wvel, gaps, prm)

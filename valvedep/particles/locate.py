@@ -105,17 +105,35 @@ def barycentric(x, y, e, origin, inv):
 
 
 @njit(cache=True)
+def in_element(x, y, e, origin, inv):
+    """(inside, λ1, λ2): whether (x, y) lies in element e (False for e < 0), with the same
+    test as :func:`locate`, whose answer it is when True.
+
+    Straight-line on purpose: the compiler inlines it and drops the array reference counting
+    that every call of a function with a loop or several exits costs (an atomic operation per
+    array argument, which serialises the memory reads around it). The hot path tries the
+    previous element with it and calls :func:`locate` only when the particle left it.
+    """
+    l1 = 0.0
+    l2 = 0.0
+    ok = False
+    if e >= 0:
+        l1, l2 = barycentric(x, y, e, origin, inv)
+        ok = 1.0 - l1 - l2 >= -BARY_TOL and l1 >= -BARY_TOL and l2 >= -BARY_TOL
+    return ok, l1, l2
+
+
+@njit(cache=True)
 def grid_cell(x, y, grid):
     """Index of the background-grid cell containing (x, y), or -1 outside the grid box."""
     nx = int(grid[4])
     ny = int(grid[5])
     fx = (x - grid[0]) / grid[2]
     fy = (y - grid[1]) / grid[3]
-    if not (fx >= -1e-9 and fy >= -1e-9 and fx <= nx + 1e-9 and fy <= ny + 1e-9):
-        return -1                                            # also catches NaN
-    ix = min(max(int(fx), 0), nx - 1)
-    iy = min(max(int(fy), 0), ny - 1)
-    return ix * ny + iy
+    c = -1                                                   # also for NaN
+    if fx >= -1e-9 and fy >= -1e-9 and fx <= nx + 1e-9 and fy <= ny + 1e-9:
+        c = min(max(int(fx), 0), nx - 1) * ny + min(max(int(fy), 0), ny - 1)
+    return c
 
 
 @njit(cache=True)

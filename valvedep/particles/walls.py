@@ -108,6 +108,15 @@ def nearest_walls(px, py, cell, wall_start, wall_items, wall_low, segs, dmax):
 
 
 @njit(cache=True)
+def walls_within(cell, wall_start, wall_low, dmax):
+    """Whether any wall candidate of ``cell`` can lie within ``dmax`` (m); when False,
+    :func:`nearest_walls` finds none (-1, inf, …). A straight-line test for the hot path,
+    where most particles are far from every wall (see ``locate.in_element`` on why)."""
+    return (cell >= 0 and wall_start[cell] < wall_start[cell + 1]
+            and wall_low[wall_start[cell]] <= dmax)
+
+
+@njit(cache=True)
 def segment_normal(s, segs):
     """Inward unit normal (into the fluid, i.e. to the left) of segment s."""
     tx = segs[s, 1, 0] - segs[s, 0, 0]
