@@ -98,11 +98,16 @@ def _cache_dir() -> Path:
     return Path(os.environ.get(FIELD_CACHE_ENV, Path.home() / ".cache" / "valvedep"))
 
 
-def flow_key(case: Case, gap: float, navier_stokes: bool) -> str:
+def flow_key(case: Case, gap: float, navier_stokes: bool, domain) -> str:
+    """Cache key of a flow: the drive and fuel state, the solver choice and the mesh itself
+    (its vertices and triangles, so a changed mesher never reuses a stale field)."""
     doc = {"geometry": asdict(case.geometry), "gap": gap, "drive": asdict(case.drive),
            "fuel": asdict(case.fuel), "cells": case.numerics.cells_across_gap,
            "ns": navier_stokes, "version": __version__}
-    return hashlib.sha256(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()[:20]
+    h = hashlib.sha256(json.dumps(doc, sort_keys=True, default=str).encode())
+    h.update(np.ascontiguousarray(domain.vertices).tobytes())
+    h.update(np.ascontiguousarray(domain.triangles).tobytes())
+    return h.hexdigest()[:20]
 
 
 def solve_flow(case: Case, domain, fluid, navier_stokes: bool, gap: float, use_cache: bool = True,
@@ -115,7 +120,7 @@ def solve_flow(case: Case, domain, fluid, navier_stokes: bool, gap: float, use_c
     drive = drive_of(case)
     if body_force is not None:
         return solve(domain, fluid, drive, navier_stokes=navier_stokes, body_force=body_force), False
-    key = flow_key(case, gap, navier_stokes)
+    key = flow_key(case, gap, navier_stokes, domain)
     path = _cache_dir() / f"flow-{key}.npz"
     if use_cache and path.is_file():
         try:
@@ -478,7 +483,7 @@ def _run_once(case: Case, gap: float, progress: Progress, timings: dict, use_cac
                         parcels.material[pick], parcels.number[pick], np.zeros(len(pick)))
         traj_model = ContactModel(materials, wall_materials, viscosity=fluid.mu,
                                   calibration=ph.calibration, wet=ph.wet_collisions, friction=ph.friction)
-        traj = (trajectories(tracker, traj_model, sub, t_end, n_frames=150), parcels.diameter[pick])
+        traj = (trajectories(tracker, traj_model, sub, t_end, n_frames=1000), parcels.diameter[pick])
     return {"summary": summary, "flow": flow, "domain": domain, "fa": fa, "result": result,
             "map": dmap, "thickness": thickness, "risk": risk, "regime": reg, "gap": gap,
             "trajectories": traj, "materials": materials}
