@@ -119,3 +119,20 @@ def test_mesh_export_roundtrip(tmp_path, suffix):
 
 def _cross(a, b):
     return a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+
+
+def test_grading_towards_land_corners():
+    """Axial cells shrink to about the gap cell size h/n at the land edges and grow by at
+    most e^(growth - 1) per cell."""
+    d = plain_land()
+    p = d.params
+    xs = np.unique(np.round(d.vertices[:, 0], 12))
+    land = xs[(xs >= 0) & (xs <= p.land_length)]
+    dx = np.diff(land)
+    g = p.growth
+    first = (np.exp(g - 1) - 1) / (g - 1)          # first cell / h_fine (size-function grading)
+    assert dx[0] <= 1.02 * first * p.h_fine and dx[-1] <= 1.02 * first * p.h_fine
+    assert dx.max() > 10 * p.h_fine
+    ratio = dx[1:] / dx[:-1]
+    bound = np.exp(g - 1) * 1.02
+    assert np.all(ratio <= bound) and np.all(ratio >= 1 / bound)

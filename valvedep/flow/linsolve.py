@@ -3,8 +3,8 @@
 Choice (measured in ``benchmarks/flow.py``, 2-core machine): Intel MKL PARDISO through
 ``pypardiso`` (parallel supernodal LU, METIS nested-dissection ordering, weighted matching
 and scaling, which handle the zero pressure block) — a dependency on x86_64. At 149 k DOFs
-it solves the DFG Stokes system 4.3x faster than ``scipy.sparse.linalg.spsolve`` with the
-same solution to 5e-14; below ~30 k DOFs its fixed per-call cost makes it no faster, which
+it solves the DFG Stokes system 3.1–4.3x faster than ``scipy.sparse.linalg.spsolve``
+(three runs on a loaded 2-core machine) with the same solution to 8e-14; below ~30 k DOFs its fixed per-call cost makes it no faster, which
 does not matter there. Without pypardiso (other platforms) ``auto`` falls back to SciPy's
 SuperLU with its default COLAMD ordering (``spsolve``): we measured SuperLU with the
 ``MMD_AT_PLUS_A`` ordering in symmetric mode, which is often advised for saddle-point

@@ -25,10 +25,11 @@ def graded_points(a: float, b: float, h_a: float | None, h_b: float | None,
 
     .. math:: s(x) = \\min(h_{max},\\; h_a + (g-1)(x-a),\\; h_b + (g-1)(b-x)),
 
-    i.e. sizes grow geometrically by at most the factor ``g = growth`` per cell away from a
-    graded end (``None``: no grading at that end). The number of cells is
-    :math:`\\lceil\\int_a^b dx / s\\rceil` (at least ``n_min``) and the points are equally spaced
-    in the mapped coordinate :math:`\\int dx / s`.
+    with ``g = growth`` (``None``: no grading at that end). The number of cells is
+    :math:`n = \\lceil\\int_a^b dx / s\\rceil` (at least ``n_min``) and the points are equally
+    spaced in the mapped coordinate :math:`\\int dx / s`. In the graded zone neighbouring
+    cells therefore differ by the factor :math:`e^{g-1}` (1.28 for g = 1.25, ≈ g for g near
+    1), and the first cell is :math:`h_a (e^{g-1} - 1)/(g - 1)` (1.14 h_a for g = 1.25).
 
     Parameters
     ----------
@@ -39,7 +40,7 @@ def graded_points(a: float, b: float, h_a: float | None, h_b: float | None,
     h_max : float, m
         Largest cell size.
     growth : float
-        Largest ratio of neighbouring cell sizes (> 1).
+        Grading rate g > 1 (neighbouring cells differ by at most e^(g-1)).
     n_min : int
         Smallest number of cells.
     """

@@ -68,7 +68,8 @@ class LandParams:
     cells_across_gap : int
         P2 elements across the gap (≥ 8).
     growth : float
-        Largest size ratio of neighbouring cells in the grading (1 < growth ≤ 2).
+        Grading rate g of the mesh (1 < g ≤ 2): neighbouring cells differ by at most the
+        factor e^(g−1) (1.28 for the default 1.25).
     """
 
     gap: float = 3e-6
