@@ -49,8 +49,8 @@ from .forces import (P_AXI, P_CFL, P_GAP_CHECK, P_GAP_MIN, P_MAX_SUB, P_MU, P_OR
                      P_RHO_F, P_V_SLIDE, P_WALL, P_WALL_RANGE, relaxation, target_velocity)
 from .integrate import relax_2d
 from .interpolate import p1_gradient, p1_value, p2_laplacian, p2_velocity
-from .locate import barycentric, grid_cell, locate
-from .walls import nearest_walls, segment_closest
+from .locate import barycentric, grid_cell, in_element, locate
+from .walls import nearest_walls, segment_closest, walls_within
 
 EV_NONE = 0
 EV_WALL = 1
@@ -144,7 +144,10 @@ def advance_block(k0, k1, order, t_end, pos, vel, diam, rho, status, reason, ele
         lim = r * (1.0 - CONTACT_TOL)
         # walls farther than this do not matter to this particle (drag factors, contact)
         dmax = r * (2.0 * prm[P_WALL_RANGE] if prm[P_WALL] != 0.0 else 1.0) * 1.01
-        e, l1, l2 = locate(x, y, elem[i], origin, inv, neighbors, grid, gstart, gitems)
+        e = elem[i]
+        inside, l1, l2 = in_element(x, y, e, origin, inv)
+        if not inside:
+            e, l1, l2 = locate(x, y, e, origin, inv, neighbors, grid, gstart, gitems)
         if e < 0:
             status[i] = st.ERROR
             reason[i] = st.OUTSIDE_MESH
@@ -154,8 +157,11 @@ def advance_block(k0, k1, order, t_end, pos, vel, diam, rho, status, reason, ele
             continue
         # ---- seat: a particle overlapping a wall (started on it, at a corner, after a merge)
         # is pushed out along the wall normal; one wedged between walls is BLOCKED.
-        s1, d1, tp, nx, ny, s2, d2 = nearest_walls(x, y, grid_cell(x, y, grid), wstart, witems, wlow,
-                                                   segs, dmax)
+        s1, d1, tp, nx, ny, s2, d2 = -1, np.inf, 0.0, 0.0, 0.0, -1, np.inf
+        c0 = grid_cell(x, y, grid)
+        if walls_within(c0, wstart, wlow, dmax):
+            s1, d1, tp, nx, ny, s2, d2 = nearest_walls(x, y, c0, wstart, witems, wlow, segs,
+                                                       dmax)
         it = 0
         while s1 >= 0 and d1 < lim and it < 8:
             push = r - d1
@@ -247,7 +253,10 @@ def advance_block(k0, k1, order, t_end, pos, vel, diam, rho, status, reason, ele
             x1, y1, vx1, vy1 = relax_2d(x, y, vx, vy, w0x, w0y, 0.0, 0.0, tau_n, tau_t, nx, ny, h)
             ep = e
             if order2:
-                ep, p1, p2 = locate(x1, y1, e, origin, inv, neighbors, grid, gstart, gitems)
+                ep = e
+                inside, p1, p2 = in_element(x1, y1, ep, origin, inv)
+                if not inside:
+                    ep, p1, p2 = locate(x1, y1, e, origin, inv, neighbors, grid, gstart, gitems)
                 if ep >= 0:
                     qx, qy, qxx, qxy, qyx, qyy, rgx, rgy, ok = fluid_at(
                         x1, y1, ep, p1, p2, inv, elements, elem_p2, velocity, pressure, prm)
@@ -277,9 +286,15 @@ def advance_block(k0, k1, order, t_end, pos, vel, diam, rho, status, reason, ele
                 fate_pos[i, 0] = x
                 fate_pos[i, 1] = y
                 break
-            e1, m1, m2 = locate(x1, y1, ep, origin, inv, neighbors, grid, gstart, gitems)
+            e1 = ep
+            inside, m1, m2 = in_element(x1, y1, e1, origin, inv)
+            if not inside:
+                e1, m1, m2 = locate(x1, y1, ep, origin, inv, neighbors, grid, gstart, gitems)
+            q1, qd1, qt, qnx, qny, q2, qd2 = -1, np.inf, 0.0, 0.0, 0.0, -1, np.inf
             c1 = grid_cell(x1, y1, grid)
-            q1, qd1, qt, qnx, qny, q2, qd2 = nearest_walls(x1, y1, c1, wstart, witems, wlow, segs, dmax)
+            if walls_within(c1, wstart, wlow, dmax):
+                q1, qd1, qt, qnx, qny, q2, qd2 = nearest_walls(x1, y1, c1, wstart, witems, wlow, segs,
+                                                               dmax)
             if e1 < 0 or (q1 >= 0 and qd1 < lim):
                 # ---- first contact (or first exit) inside the sub-step, by bisection
                 lo = 0.0

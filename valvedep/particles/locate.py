@@ -114,12 +114,8 @@ def in_element(x, y, e, origin, inv):
     array argument, which serialises the memory reads around it). The hot path tries the
     previous element with it and calls :func:`locate` only when the particle left it.
     """
-    l1 = 0.0
-    l2 = 0.0
-    ok = False
-    if e >= 0:
-        l1, l2 = barycentric(x, y, e, origin, inv)
-        ok = 1.0 - l1 - l2 >= -BARY_TOL and l1 >= -BARY_TOL and l2 >= -BARY_TOL
+    l1, l2 = barycentric(x, y, max(e, 0), origin, inv)
+    ok = (e >= 0) & (1.0 - l1 - l2 >= -BARY_TOL) & (l1 >= -BARY_TOL) & (l2 >= -BARY_TOL)
     return ok, l1, l2
 
 
@@ -130,10 +126,11 @@ def grid_cell(x, y, grid):
     ny = int(grid[5])
     fx = (x - grid[0]) / grid[2]
     fy = (y - grid[1]) / grid[3]
-    c = -1                                                   # also for NaN
-    if fx >= -1e-9 and fy >= -1e-9 and fx <= nx + 1e-9 and fy <= ny + 1e-9:
-        c = min(max(int(fx), 0), nx - 1) * ny + min(max(int(fy), 0), ny - 1)
-    return c
+    inside = (fx >= -1e-9) & (fy >= -1e-9) & (fx <= nx + 1e-9) & (fy <= ny + 1e-9)  # NaN: no
+    fx = min(max(fx, 0.0), nx - 0.5)                         # a finite value to truncate
+    fy = min(max(fy, 0.0), ny - 0.5)
+    c = min(int(fx), nx - 1) * ny + min(int(fy), ny - 1)
+    return c if inside else -1
 
 
 @njit(cache=True)

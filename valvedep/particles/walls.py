@@ -112,8 +112,9 @@ def walls_within(cell, wall_start, wall_low, dmax):
     """Whether any wall candidate of ``cell`` can lie within ``dmax`` (m); when False,
     :func:`nearest_walls` finds none (-1, inf, …). A straight-line test for the hot path,
     where most particles are far from every wall (see ``locate.in_element`` on why)."""
-    return (cell >= 0 and wall_start[cell] < wall_start[cell + 1]
-            and wall_low[wall_start[cell]] <= dmax)
+    c = max(cell, 0)
+    k = wall_start[c]
+    return (cell >= 0) & (k < wall_start[c + 1]) & (wall_low[k] <= dmax)
 
 
 @njit(cache=True)
@@ -163,7 +164,9 @@ def build_wall_cells(grid: np.ndarray, segs: np.ndarray, reach: float):
 
     Returns ``(start, items, low)`` in CSR form over the cells of the background grid;
     within a cell the items are sorted by ``low``, a lower bound (m) of their distance from
-    any point of the cell (distance from the cell centre minus the half-diagonal).
+    any point of the cell (distance from the cell centre minus the half-diagonal). ``low``
+    has one more entry than ``items``, an inf sentinel, so that ``low[start[c]]`` can be read
+    for any cell, even an empty last one (:func:`walls_within`).
     """
     ncell = int(grid[4]) * int(grid[5])
     start = np.zeros(ncell + 1, np.int64)
@@ -187,7 +190,7 @@ def build_wall_cells(grid: np.ndarray, segs: np.ndarray, reach: float):
     dc = np.hypot(*(a + t[:, None] * e - p).T)
     low = dc - 0.5 * np.hypot(grid[2], grid[3])
     order = np.lexsort((low, cell_of))
-    return start, np.ascontiguousarray(items[order]), np.ascontiguousarray(low[order])
+    return start, np.ascontiguousarray(items[order]), np.append(low[order], np.inf)
 
 
 def wall_arc_origin(segs: np.ndarray, tags: np.ndarray) -> np.ndarray:
