@@ -16,6 +16,7 @@ import hashlib
 import json
 import math
 import os
+import sys
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -39,7 +40,6 @@ class Progress:
     """Stage and fraction reports: a tqdm bar on a terminal, plain lines otherwise (stderr)."""
 
     def __init__(self, enabled: bool = True):
-        import sys
         self.enabled = enabled
         self.tty = sys.stderr.isatty()
         self._bar = None
@@ -49,13 +49,11 @@ class Progress:
         if not self.enabled:
             return
         self.close()
-        import sys
         print(f"valvedep: {name}", file=sys.stderr, flush=True)
 
     def fraction(self, label: str, f: float) -> None:
         if not self.enabled:
             return
-        import sys
         if self.tty:
             if self._bar is None:
                 from tqdm import tqdm
@@ -128,7 +126,6 @@ def solve_flow(case: Case, domain, fluid, navier_stokes: bool, gap: float, use_c
             space = TaylorHoodSpace(domain.mesh.scaled(1.0 / domain.length_scale),
                                     axisymmetric=domain.axisymmetric)
             if data["u"].shape == (space.basis_u.N,):
-                from ..flow.taylor_hood import SolveReport  # noqa: F401 (type of report)
                 report = json.loads(str(data["report"]))
                 return FlowField(domain=domain, fluid=fluid, drive=drive,
                                  velocity_coefficients=data["u"], pressure_coefficients=data["p"],
