@@ -17,7 +17,11 @@ per step (one sub-step per step: the mean sub-steps per particle-step is printed
 steps the set is put in element order (``Tracker.reorder``), as a long run would.
 
 Measured in the same run:
-* particle-steps per second with 1 thread and with all threads (numba prange);
+* particle-steps per second with 1 thread and with all threads (numba prange): one
+  particle-step is one ACTIVE particle advanced by one step dt (its sub-steps, contact
+  bisections and rounds of adjudicated contacts are the work inside it); the time is the
+  wall time of the whole loop: tracker.advance rounds, pair contacts, apply_outcomes,
+  re-injection and the re-sorting by element;
 * the scikit-fem baseline: ``CellBasis.probes`` at the particle positions every step
   (locating the points + building the interpolation matrix), points per second;
 * the particle–particle broad phase: our numba cell list vs scipy cKDTree.query_pairs;
@@ -31,6 +35,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import time
 import tracemalloc
 
@@ -237,6 +242,7 @@ def main(argv=None):
     sizes = element_sizes(field)
     dt = 0.5 * float(np.median(sizes)) / 7.5          # about one sub-step per step
     nthreads = numba.config.NUMBA_NUM_THREADS
+    load0 = os.getloadavg()[0]
     r1, ev1, t1, tr, ps, sub_per_step = bench_tracker(field, n, nsteps, dt, 1)
     rall, evall, tall, _, _, _ = bench_tracker(field, n, nsteps, dt, nthreads)
     numba.set_num_threads(nthreads)
@@ -247,15 +253,19 @@ def main(argv=None):
         bpp, wpp, peak_pp = ps.nbytes_per_particle(), tr.workspace_bytes_per_particle(n), None
     else:
         bpp, wpp, peak_pp, _ = bench_memory(field)
+    load1 = os.getloadavg()[0]
     counts = ps.counts()
     rows = [
+        ("machine load (1-min average, before/after)", f"{load0:.2f} / {load1:.2f} on "
+         f"{os.cpu_count()} CPUs"),
         ("field elements (P2 velocity, P1 pressure)", f"{ne}"),
         ("scene scale, gap", f"x{a.scale:g}, {GAP * 1e6:.1f} µm"),
         ("particles, steps, dt", f"{n}, {nsteps}, {dt:.3e} s"),
         ("contacts per particle-step", f"{ev1:.4f}"),
         ("sub-steps per particle-step", f"{sub_per_step:.3f}"),
         ("state after run (1-thread set)", ", ".join(f"{k} {v}" for k, v in counts.items())),
-        ("tracker, 1 thread", f"{r1:.3e} particle-steps/s"),
+        ("tracker, 1 thread", f"{r1:.3e} particle-steps/s (active particles x steps "
+         "/ wall time of the whole loop)"),
         (f"tracker, {nthreads} threads", f"{rall:.3e} particle-steps/s ({rall / r1:.2f}x)"),
         (f"skfem Basis.probes, {npr} points", f"{probes_rate:.3e} points/s"),
         ("speed-up vs probes (1 thread)", f"{r1 / probes_rate:.0f}x"),
@@ -272,7 +282,7 @@ def main(argv=None):
     for k, v in rows:
         print(f"  {k:<{w}}  {v}")
     print(json.dumps({
-        "n_elements": ne, "n_particles": n, "scale": a.scale, "steps": nsteps, "dt_s": dt,
+        "load_avg_before": load0, "load_avg_after": load1, "n_elements": ne, "n_particles": n, "scale": a.scale, "steps": nsteps, "dt_s": dt,
         "steps_per_s_1core": r1, "steps_per_s_all": rall, "threads_all": nthreads,
         "scaling_all_over_1": rall / r1, "probes_points_per_s": probes_rate,
         "speedup_vs_probes": r1 / probes_rate, "contacts_per_particle_step": ev1,

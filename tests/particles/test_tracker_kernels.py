@@ -304,6 +304,29 @@ def test_cell_list_pairs_match_ckdtree(rng):
     assert found == ref and len(ref) > 50
 
 
+def test_participants_vs_numpy(rng):
+    from valvedep.particles import state as st
+    n = 500
+    pos = rng.random((n, 2)) * 1e-4
+    snap = pos - rng.normal(size=(n, 2)) * 1e-6
+    status = rng.choice([st.ACTIVE, st.DEPOSITED, st.ESCAPED], n, p=[0.8, 0.1, 0.1]).astype(np.int8)
+    snap_t = np.zeros(n)
+    clock = np.where(rng.random(n) < 0.8, 1e-7, 0.0)
+    diam = rng.uniform(1e-6, 5e-6, n)
+    mask = np.zeros(n, np.bool_)
+    mid = np.zeros((n, 2))
+    count, chord, dmax, lx, ly, hy = co.participants(pos, snap, clock, snap_t, status, diam,
+                                                      mask, mid)
+    dep = status == st.DEPOSITED
+    ref = ((status == st.ACTIVE) & (clock > snap_t)) | dep
+    mref = np.where(dep[:, None], pos, 0.5 * (snap + pos))
+    np.testing.assert_array_equal(mask, ref)
+    np.testing.assert_array_equal(mid, mref)
+    assert count == ref.sum()
+    assert chord == np.hypot(*(pos - snap)[ref].T).max() and dmax == diam[ref].max()
+    assert (lx, ly) == tuple(mref[ref].min(axis=0)) and hy == mref[ref, 1].max()
+
+
 def test_vertex_gaps_vs_numpy_channel():
     f = af.poiseuille_channel(30e-6, 3e-6, 1.0, angle=0.3, nx=10, ny=4)
     out = np.empty(len(f.vertices))

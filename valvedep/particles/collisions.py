@@ -124,6 +124,42 @@ def cell_hash(ix, iy, rows, nbuckets):
 
 
 @njit(cache=True)
+def participants(pos, snap_pos, clock, snap_time, status, diam, mask, mid):
+    """The particles taking part in the pair search, in one pass: ACTIVE ones that moved in
+    this call (``clock > snap_time``) and DEPOSITED targets.
+
+    Writes ``mask[i]`` and the chord midpoints ``mid`` (n, 2) (a deposit's own position) and
+    returns ``(count, chord, d_max, lo_x, lo_y, hi_y)``: the longest chord (m), the largest
+    diameter (m) and the box of the participants' midpoints (m).
+    """
+    count = 0
+    chord = 0.0
+    d_max = 0.0
+    lo_x = np.inf
+    lo_y = np.inf
+    hi_y = -np.inf
+    for i in range(pos.shape[0]):
+        dep = status[i] == st.DEPOSITED
+        m = (status[i] == st.ACTIVE and clock[i] > snap_time[i]) or dep
+        mask[i] = m
+        mx = 0.5 * (snap_pos[i, 0] + pos[i, 0])
+        my = 0.5 * (snap_pos[i, 1] + pos[i, 1])
+        if dep:
+            mx = pos[i, 0]
+            my = pos[i, 1]
+        mid[i, 0] = mx
+        mid[i, 1] = my
+        if m:
+            count += 1
+            chord = max(chord, np.hypot(pos[i, 0] - snap_pos[i, 0], pos[i, 1] - snap_pos[i, 1]))
+            d_max = max(d_max, diam[i])
+            lo_x = min(lo_x, mx)
+            lo_y = min(lo_y, my)
+            hi_y = max(hi_y, my)
+    return count, chord, d_max, lo_x, lo_y, hi_y
+
+
+@njit(cache=True)
 def build_cells(px, py, active, lo_x, lo_y, cell, rows, nbuckets, cell_start, cell_items,
                 pcell):
     """Counting sort of the participating particles into square cells of side ``cell``,
@@ -186,52 +222,6 @@ def gather_chords(pos, clock, diam, status, snap_pos, snap_time, cell_start, cel
         sdat[k, 6] = r
 
 
-@njit(cache=True)
-def _scan_candidates(k, i, q0, q1, x0i, y0i, wix, wiy, ts_i, te_i, ri, bt, bj, vel, snap_vel,
-                     snap_time, clock, cell_items, sdat, vmin):
-    """Narrow phase of particle i (slot k of ``sdat``) against the slots q0..q1−1: returns
-    the updated earliest contact (bt, bj) (earliest time, then smallest partner index)."""
-    for q in range(q0, q1):
-        if q == k:
-            continue
-        dep = sdat[q, 7] != 0.0
-        ta = max(ts_i, sdat[q, 4])
-        tb = min(te_i, sdat[q, 5])
-        if tb < ta:
-            continue
-        xi = x0i + wix * (ta - ts_i)
-        yi = y0i + wiy * (ta - ts_i)
-        wjx = sdat[q, 2]
-        wjy = sdat[q, 3]
-        if dep:
-            xj = sdat[q, 0]
-            yj = sdat[q, 1]
-        else:
-            xj = sdat[q, 0] + wjx * (ta - sdat[q, 4])
-            yj = sdat[q, 1] + wjy * (ta - sdat[q, 4])
-        tau = first_contact_time(xi - xj, yi - yj, wix - wjx, wiy - wjy, ri + sdat[q, 6],
-                                 tb - ta, vmin)
-        if tau < 0.0:
-            continue
-        tc = ta + tau
-        j = cell_items[q]
-        if tc > bt or (tc == bt and j > bj):
-            continue
-        bx, by = _vel_at(i, tc, snap_vel, snap_time, vel, clock)
-        dx = 0.0
-        dy = 0.0
-        if not dep:
-            dx, dy = _vel_at(j, tc, snap_vel, snap_time, vel, clock)
-        px = xi + wix * tau - (xj + wjx * tau)
-        py = yi + wiy * tau - (yj + wjy * tau)
-        pn = np.sqrt(px * px + py * py)
-        if pn == 0.0 or -((bx - dx) * px + (by - dy) * py) / pn <= vmin:
-            continue
-        bt = tc
-        bj = j
-    return bt, bj
-
-
 @njit(cache=True, parallel=True)
 def pair_candidates(vel, snap_vel, snap_time, clock, lo_x, lo_y, cell, rows, nbuckets,
                     cell_start, cell_items, sdat, best_t, best_j, vmin):
@@ -264,17 +254,53 @@ def pair_candidates(vel, snap_vel, snap_time, clock, lo_x, lo_y, cell, rows, nbu
         bj = -1
         for ox in range(-1, 2):
             c = cell_hash(ix + ox, iy, rows, nbuckets)
-            if c >= 1 and c + 2 <= nbuckets:        # cells iy−1..iy+1: one bucket range
-                bt, bj = _scan_candidates(k, i, cell_start[c - 1], cell_start[c + 2], x0i,
-                                          y0i, wix, wiy, ts_i, te_i, ri, bt, bj, vel,
-                                          snap_vel, snap_time, clock, cell_items, sdat, vmin)
-            else:                                   # at the fold: bucket by bucket
-                for oy in range(-1, 2):
-                    cj = cell_hash(ix + ox, iy + oy, rows, nbuckets)
-                    bt, bj = _scan_candidates(k, i, cell_start[cj], cell_start[cj + 1], x0i,
-                                              y0i, wix, wiy, ts_i, te_i, ri, bt, bj, vel,
-                                              snap_vel, snap_time, clock, cell_items, sdat,
-                                              vmin)
+            whole = c >= 1 and c + 2 <= nbuckets    # cells iy−1..iy+1: one bucket range
+            for part in range(1 if whole else 3):   # else (at the fold) bucket by bucket
+                if whole:
+                    q0 = cell_start[c - 1]
+                    q1 = cell_start[c + 2]
+                else:
+                    cj = cell_hash(ix + ox, iy + part - 1, rows, nbuckets)
+                    q0 = cell_start[cj]
+                    q1 = cell_start[cj + 1]
+                for q in range(q0, q1):
+                    if q == k:
+                        continue
+                    dep = sdat[q, 7] != 0.0
+                    ta = max(ts_i, sdat[q, 4])
+                    tb = min(te_i, sdat[q, 5])
+                    if tb < ta:
+                        continue
+                    xi = x0i + wix * (ta - ts_i)
+                    yi = y0i + wiy * (ta - ts_i)
+                    wjx = sdat[q, 2]
+                    wjy = sdat[q, 3]
+                    if dep:
+                        xj = sdat[q, 0]
+                        yj = sdat[q, 1]
+                    else:
+                        xj = sdat[q, 0] + wjx * (ta - sdat[q, 4])
+                        yj = sdat[q, 1] + wjy * (ta - sdat[q, 4])
+                    tau = first_contact_time(xi - xj, yi - yj, wix - wjx, wiy - wjy,
+                                             ri + sdat[q, 6], tb - ta, vmin)
+                    if tau < 0.0:
+                        continue
+                    tc = ta + tau
+                    j = cell_items[q]
+                    if tc > bt or (tc == bt and j > bj):
+                        continue
+                    bx, by = _vel_at(i, tc, snap_vel, snap_time, vel, clock)
+                    dx = 0.0
+                    dy = 0.0
+                    if not dep:
+                        dx, dy = _vel_at(j, tc, snap_vel, snap_time, vel, clock)
+                    px = xi + wix * tau - (xj + wjx * tau)
+                    py = yi + wiy * tau - (yj + wjy * tau)
+                    pn = np.sqrt(px * px + py * py)
+                    if pn == 0.0 or -((bx - dx) * px + (by - dy) * py) / pn <= vmin:
+                        continue
+                    bt = tc
+                    bj = j
         best_t[i] = bt
         best_j[i] = bj
 

@@ -49,7 +49,7 @@ from ..fieldarrays import FieldArrays
 from . import state as st
 from .advance import EV_PAIR, EV_WALL, advance_step
 from .collisions import (REBOUND, STICK, apply_outcomes_kernel, build_cells, gather_chords,
-                         pair_candidates, resolve_pairs)
+                         pair_candidates, participants, resolve_pairs)
 from .forces import (N_PARAMS, P_AXI, P_CA, P_CFL, P_GAP_CHECK, P_GAP_MIN, P_GX, P_GY, P_LIFT,
                      P_MAX_SUB, P_MU, P_ORDER, P_PAIRS, P_PG, P_RHO_F, P_SN, P_WALL,
                      P_V_SLIDE, P_WALL_EPS, P_WALL_RANGE)
@@ -337,20 +337,14 @@ class Tracker:
         # participants: active particles that moved in this call (a particle already at the
         # end of the step cannot be met: its chord lies in the past) and deposited targets
         mask = self.mask
-        np.equal(ps.status, st.ACTIVE, out=mask)
-        mask &= ps.time > self.snap_time
-        mask |= ps.status == st.DEPOSITED
-        if mask.sum() < 2:
-            return 0
         mid = self.mid
-        np.add(self.snap_pos, ps.pos, out=mid)
-        mid *= 0.5
-        dep = ps.status == st.DEPOSITED
-        mid[dep] = ps.pos[dep]
-        chord = np.hypot(*(ps.pos - self.snap_pos)[mask].T).max()
-        cell = float(ps.diameter[mask].max() + chord) * (1 + 1e-9)
-        lo = mid[mask].min(axis=0)
-        rows = int((mid[mask, 1].max() - lo[1]) / cell) + 3     # cells per column (+2)
+        count, chord, d_max, lo_x, lo_y, hi_y = participants(
+            ps.pos, self.snap_pos, ps.time, self.snap_time, ps.status, ps.diameter, mask, mid)
+        if count < 2:
+            return 0
+        cell = float(d_max + chord) * (1 + 1e-9)
+        lo = (lo_x, lo_y)
+        rows = int((hi_y - lo_y) / cell) + 3                   # cells per column (+2)
         nb = self.cell_cap
         build_cells(mid[:, 0], mid[:, 1], mask, lo[0], lo[1], cell, rows, nb,
                     self.cell_start, self.cell_items, self.pcell)
@@ -358,8 +352,8 @@ class Tracker:
                       self.cell_start, self.cell_items, nb, self.sdat)
         self.best_j[:] = -1
         pair_candidates(ps.vel, self.snap_vel, self.snap_time, ps.time, lo[0], lo[1], cell,
-                        rows, nb, self.cell_start, self.cell_items, self.sdat, self.best_t, self.best_j,
-                        float(self.prm[P_V_SLIDE]))
+                        rows, nb, self.cell_start, self.cell_items, self.sdat, self.best_t,
+                        self.best_j, float(self.prm[P_V_SLIDE]))
         return resolve_pairs(ps.pos, ps.vel, ps.time, ps.status, self.snap_pos, self.snap_vel,
                              self.snap_time, self.best_t, self.best_j, self.ev_kind,
                              self.ev_other)
