@@ -191,14 +191,14 @@ def build_cells(px, py, active, lo_x, lo_y, cell, rows, nbuckets, cell_start, ce
             cell_start[c + 1] += 1
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def gather_chords(pos, clock, diam, status, snap_pos, snap_time, cell_start, cell_items,
                   nbuckets, sdat):
     """Copy every participant's chord into ``sdat`` (m, 8) in bucket order, so that the
     narrow phase reads the candidates of a bucket contiguously (one cache line each):
     ``[x0, y0, wx, wy, t0, t1, r, deposited]`` — chord start (m), chord velocity (m/s),
     start and end time (s; −inf, +inf for deposits), radius (m), 1.0 for a deposit."""
-    for k in range(cell_start[nbuckets]):
+    for k in prange(cell_start[nbuckets]):
         i = cell_items[k]
         r = 0.5 * diam[i]
         if status[i] == st.DEPOSITED:
