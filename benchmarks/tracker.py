@@ -125,19 +125,23 @@ def run_steps(tr, ps, nsteps, dt, rng):
 
 
 def bench_tracker(field, n, nsteps, dt, threads, seed=1):
+    """Returns (particle-steps per wall second, contacts per particle-step, particle-steps
+    per CPU second of this process, tracker, set, sub-steps per particle-step)."""
     numba.set_num_threads(threads)
     rng = np.random.default_rng(seed)
     tr = Tracker(field, TrackerOptions(), max_diameter=5e-6)
     ps = new_set(n, rng)
     run_steps(tr, ps, 2, dt, rng)                       # compile + warm up
     t0 = time.perf_counter()
+    c0 = time.process_time()
     psteps, nev = run_steps(tr, ps, nsteps, dt, rng)
     el = time.perf_counter() - t0
+    cpu = time.process_time() - c0
     tr.substeps[:] = 0                                  # one more step, counting sub-steps
     act = ps.status == st.ACTIVE
     tr._step(ps, float(ps.time.max()) + dt)
     sub = float(tr.substeps[act].mean())
-    return psteps / el, nev / max(psteps, 1), el, tr, ps, sub
+    return psteps / el, nev / max(psteps, 1), psteps / cpu, tr, ps, sub
 
 
 def bench_probes(field, npts, nsteps, dt, seed=2):
@@ -243,8 +247,10 @@ def main(argv=None):
     dt = 0.5 * float(np.median(sizes)) / 7.5          # about one sub-step per step
     nthreads = numba.config.NUMBA_NUM_THREADS
     load0 = os.getloadavg()[0]
-    r1, ev1, t1, tr, ps, sub_per_step = bench_tracker(field, n, nsteps, dt, 1)
-    rall, evall, tall, _, _, _ = bench_tracker(field, n, nsteps, dt, nthreads)
+    r1, ev1, cpu_rate1, tr, ps, sub_per_step = bench_tracker(field, n, nsteps, dt, 1)
+    rall, evall, cpu_rate_all, _, _, _ = bench_tracker(field, n, nsteps, dt, nthreads)
+    # CPU seconds this process got: with other jobs on the machine the threads may get
+    # less than one core each, which the wall-clock ratio cannot tell from poor scaling
     numba.set_num_threads(nthreads)
     npr = 1000
     probes_rate, P, dofs, _ = bench_probes(field, npr, 3 if a.quick else 5, dt)
@@ -267,6 +273,10 @@ def main(argv=None):
         ("tracker, 1 thread", f"{r1:.3e} particle-steps/s (active particles x steps "
          "/ wall time of the whole loop)"),
         (f"tracker, {nthreads} threads", f"{rall:.3e} particle-steps/s ({rall / r1:.2f}x)"),
+        ("cores the process got (CPU s / wall s)", f"1 thread {r1 / cpu_rate1:.2f}, "
+         f"{nthreads} threads {rall / cpu_rate_all:.2f}"),
+        ("particle-steps per CPU second", f"1 thread {cpu_rate1:.3e}, {nthreads} threads "
+         f"{cpu_rate_all:.3e} (parallel efficiency {cpu_rate_all / cpu_rate1:.2f})"),
         (f"skfem Basis.probes, {npr} points", f"{probes_rate:.3e} points/s"),
         ("speed-up vs probes (1 thread)", f"{r1 / probes_rate:.0f}x"),
         ("pairs: numba cell list + narrow phase", f"{t_cell * 1e3:.2f} ms "
@@ -284,7 +294,9 @@ def main(argv=None):
     print(json.dumps({
         "load_avg_before": load0, "load_avg_after": load1, "n_elements": ne, "n_particles": n, "scale": a.scale, "steps": nsteps, "dt_s": dt,
         "steps_per_s_1core": r1, "steps_per_s_all": rall, "threads_all": nthreads,
-        "scaling_all_over_1": rall / r1, "probes_points_per_s": probes_rate,
+        "scaling_all_over_1": rall / r1, "steps_per_cpu_s_1core": cpu_rate1,
+        "steps_per_cpu_s_all": cpu_rate_all, "cores_used_1core": r1 / cpu_rate1,
+        "cores_used_all": rall / cpu_rate_all, "probes_points_per_s": probes_rate,
         "speedup_vs_probes": r1 / probes_rate, "contacts_per_particle_step": ev1,
         "substeps_per_step": sub_per_step,
         "broad_phase_cell_list_s": t_cell, "broad_phase_ckdtree_s": t_kd,
