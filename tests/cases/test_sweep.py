@@ -240,8 +240,9 @@ def test_outputs_csv_h5_and_figures(local_sweep):
                 "risk.silting_time_h", "injected", "deposited"):
         assert key in rows[0]
     # grid order: the last axis fastest; each row's summary matches its point
-    assert [(float(r["fuel.temperature"]), float(r["colloid.concentration"])) for r in rows] == \
-        pytest.approx([(373.15, 1e-4), (373.15, 1e-3), (393.15, 1e-4), (393.15, 1e-3)])
+    got = [(float(r["fuel.temperature"]), float(r["colloid.concentration"])) for r in rows]
+    expected = [(373.15, 1e-4), (373.15, 1e-3), (393.15, 1e-4), (393.15, 1e-3)]
+    assert np.allclose(np.array(got), np.array(expected), rtol=1e-12, atol=0)
     for r in rows:
         assert float(r["concentration_kg_per_m3"]) == pytest.approx(float(r["colloid.concentration"]))
         assert float(r["temperature_K"]) == pytest.approx(float(r["fuel.temperature"]))
