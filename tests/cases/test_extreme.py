@@ -102,6 +102,7 @@ def test_35_MPa_either_converges_or_names_the_reynolds_number():
                            numerics={"particles": 50}), write=False)
     except SolverError as exc:
         assert "Reynolds number" in str(exc) and "Re" in str(exc)
+        assert exc.reached is not None and 0 <= exc.reached < 1 and "reached about Re_gap" in str(exc)
         import re
         assert re.search(r"Re\w* [=≈] ?\d", str(exc)), str(exc)
     else:

@@ -351,7 +351,8 @@ def solve_steady(space: TaylorHoodSpace, bc: BoundaryData, *, mu: float, rho: fl
                         f"s = {s_done:.4g} of the target Reynolds number, last relative "
                         f"residual {res:.3e} (tolerance {rtol:.1e}); the steady laminar "
                         "problem may not have a solution at this Reynolds number (reduce the "
-                        "pressure difference or flow rate, or use Stokes)")
+                        "pressure difference or flow rate, or use Stokes)", residual=float(res),
+                        reached=float(s_done))
                 s = min(1.0, s_done + ds)
                 x1, ok, its, hist, res = newton(x, s)
                 report.iterations += its
@@ -366,7 +367,7 @@ def solve_steady(space: TaylorHoodSpace, bc: BoundaryData, *, mu: float, rho: fl
                             f"Reynolds continuation: stuck at s = {s_done:.4g} of the target "
                             f"Reynolds number, last relative residual {res:.3e} "
                             f"(tolerance {rtol:.1e}); reduce the pressure difference or flow "
-                            "rate, or use Stokes")
+                            "rate, or use Stokes", residual=float(res), reached=float(s_done))
         report.residuals = hist
     report.converged = True
     extra = float(x[-1]) if has_flux else float("nan")
