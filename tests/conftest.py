@@ -1,7 +1,12 @@
 """Shared fixtures: a seeded random generator and floating-point errors that raise."""
 
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))   # shared test helpers (tinycase)
 
 
 @pytest.fixture(autouse=True)

@@ -13,8 +13,7 @@ from valvedep import ValvedepError
 from valvedep.cases import accuracy as acc
 from valvedep.cli import main
 
-sys.path.insert(0, str(Path(__file__).parent))
-from test_run import TINY  # noqa: E402
+from tinycase import TINY  # noqa: E402
 
 
 @pytest.fixture(autouse=True)

@@ -6,25 +6,14 @@ import numpy as np
 import pytest
 
 from valvedep.cases.runner import run_case
-from valvedep.cases.schema import case_from_dict
 from valvedep.particles.criterion import assess_impact, make_body
 
-BASE = {
-    "geometry": {"gap": "3 um", "land_length": "0.3 mm", "chamber_length": "0.1 mm",
-                 "chamber_depth": "40 um"},
-    "drive": {"pressure_drop": "2 MPa"},
-    "colloid": {"concentration": "5 mg/L", "d_max": "30 um"},
-    "physics": {"navier_stokes": False},
-    "numerics": {"particles": 120, "seed": 3},
-    "output": {"figures": False},
-}
-
+from tinycase import tiny
 
 def scene(**sections):
-    doc = {k: dict(v) for k, v in BASE.items()}
-    for k, v in sections.items():
-        doc.setdefault(k, {}).update(v)
-    return case_from_dict(doc, name="extreme")
+    """The tiny scene with 120 parcels, seed 3, and ``sections`` merged in."""
+    numerics = {"particles": 120, "seed": 3, **sections.pop("numerics", {})}
+    return tiny("extreme", numerics=numerics, **sections)
 
 
 @pytest.fixture(autouse=True)

@@ -11,27 +11,10 @@ import h5py
 import numpy as np
 import pytest
 
-CASE = """
-name = "resume-me"
-[geometry]
-gap = "3 um"
-land_length = "0.3 mm"
-chamber_length = "0.1 mm"
-chamber_depth = "40 um"
-[drive]
-pressure_drop = "2 MPa"
-[colloid]
-concentration = "5 mg/L"
-d_max = "30 um"
-[physics]
-navier_stokes = false
-[numerics]
-particles = 6000
-seed = 11
-checkpoint_interval = 0
-[output]
-figures = false
-"""
+from tinycase import tiny_toml
+
+CASE = tiny_toml("resume-me", numerics={"particles": 6000, "seed": 11,
+                                        "checkpoint_interval": 0})
 
 
 def _run(args, env, **kw):

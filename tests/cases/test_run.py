@@ -7,28 +7,9 @@ import numpy as np
 import pytest
 
 from valvedep.cases.runner import run_case
-from valvedep.cases.schema import case_from_dict
 from valvedep.particles import state as st
 
-TINY = {
-    "name": "tiny",
-    "geometry": {"gap": "3 um", "land_length": "0.3 mm", "chamber_length": "0.1 mm",
-                 "chamber_depth": "40 um"},
-    "drive": {"pressure_drop": "2 MPa"},
-    "fuel": {"temperature": "120 C"},
-    "colloid": {"concentration": "5 mg/L", "d_max": "30 um"},
-    "physics": {"navier_stokes": False},
-    "numerics": {"particles": 300, "seed": 7},
-    "output": {"figures": False},
-}
-
-
-def tiny(**sections):
-    doc = {k: dict(v) if isinstance(v, dict) else v for k, v in TINY.items()}
-    for k, v in sections.items():
-        doc.setdefault(k, {}).update(v)
-    return case_from_dict(doc)
-
+from tinycase import tiny
 
 @pytest.fixture(autouse=True)
 def _private_cache(tmp_path, monkeypatch):

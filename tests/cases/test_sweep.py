@@ -15,8 +15,7 @@ from valvedep.cases import sweep as sw
 from valvedep.cases.sweep import build_axes, make_points, parse_axis, point_seed, run_sweep
 from valvedep.cli import main
 
-sys.path.insert(0, str(Path(__file__).parent))
-from test_run import tiny  # noqa: E402
+from tinycase import tiny  # noqa: E402
 
 REAL_RUN_POINT = sw.run_point
 AXES = ["fuel.temperature=100:120:20", "colloid.concentration=1e-4,1e-3"]

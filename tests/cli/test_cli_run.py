@@ -6,25 +6,9 @@ import pytest
 
 from valvedep.cli import main
 
-TINY_TOML = """
-name = "tiny-cli"
-[geometry]
-gap = "3 um"
-land_length = "0.3 mm"
-chamber_length = "0.1 mm"
-chamber_depth = "40 um"
-[drive]
-pressure_drop = "2 MPa"
-[colloid]
-concentration = "5 mg/L"
-d_max = "30 um"
-[physics]
-navier_stokes = false
-[numerics]
-particles = 60
-[output]
-figures = true
-"""
+from tinycase import tiny_toml
+
+TINY_TOML = tiny_toml("tiny-cli", numerics={"particles": 60}, output={"figures": True})
 
 
 @pytest.fixture(autouse=True)

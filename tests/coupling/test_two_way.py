@@ -45,10 +45,7 @@ def test_coupled_run_converges_and_reports(tmp_path, monkeypatch):
     """A dense scene (20 kg/m³, mass loading 2.8 %: auto turns two-way coupling on) reaches the
     fixed point and reports it; gum that follows the flow barely changes the leakage."""
     monkeypatch.setenv("VALVEDEP_CACHE", str(tmp_path / "cache"))
-    import sys
-    from pathlib import Path
-    sys.path.insert(0, str(Path(__file__).parent.parent / "cases"))
-    from test_run import tiny
+    from tinycase import tiny
     from valvedep.cases.runner import run_case
     s = run_case(tiny(physics={"two_way": True}, colloid={"concentration": "20 kg/m3"},
                       numerics={"particles": 150}), write=False)

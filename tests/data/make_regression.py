@@ -6,8 +6,8 @@ import tempfile
 import h5py
 
 import sys
-sys.path.insert(0, str(Path(__file__).parent.parent / "cases"))
-from test_run import tiny  # noqa: E402
+sys.path.insert(0, str(Path(__file__).parent.parent))
+from tinycase import tiny  # noqa: E402
 from valvedep.cases.runner import run_case  # noqa: E402
 
 with tempfile.TemporaryDirectory() as d:

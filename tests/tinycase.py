@@ -1,0 +1,44 @@
+"""The tiny scene most run tests use: a 3 µm × 0.3 mm land in small chambers, Stokes flow,
+a few hundred parcels — a full coupled run in a few seconds."""
+
+from valvedep.cases.schema import case_from_dict
+
+TINY = {
+    "name": "tiny",
+    "geometry": {"gap": "3 um", "land_length": "0.3 mm", "chamber_length": "0.1 mm",
+                 "chamber_depth": "40 um"},
+    "drive": {"pressure_drop": "2 MPa"},
+    "fuel": {"temperature": "120 C"},
+    "colloid": {"concentration": "5 mg/L", "d_max": "30 um"},
+    "physics": {"navier_stokes": False},
+    "numerics": {"particles": 300, "seed": 7},
+    "output": {"figures": False},
+}
+
+
+def tiny_doc(name: str = "tiny", **sections) -> dict:
+    """The tiny case as a TOML-like dict, with ``sections`` merged key by key."""
+    doc = {k: dict(v) if isinstance(v, dict) else v for k, v in TINY.items()}
+    doc["name"] = name
+    for k, v in sections.items():
+        doc.setdefault(k, {}).update(v)
+    return doc
+
+
+def tiny(name: str = "tiny", **sections):
+    """The tiny :class:`~valvedep.cases.schema.Case`, e.g. ``tiny(numerics={"seed": 3})``."""
+    return case_from_dict(tiny_doc(name, **sections))
+
+
+def tiny_toml(name: str = "tiny", **sections) -> str:
+    """The tiny case as the text of a case file (for CLI and subprocess tests)."""
+    def value(v):
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        return f'"{v}"' if isinstance(v, str) else repr(v)
+    doc = tiny_doc(name, **sections)
+    lines = [f'name = "{doc.pop("name")}"']
+    for section, table in doc.items():
+        lines.append(f"[{section}]")
+        lines += [f"{k} = {value(v)}" for k, v in table.items()]
+    return "\n".join(lines) + "\n"
