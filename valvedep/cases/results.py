@@ -1,7 +1,8 @@
 """Writing a run's results: HDF5, VTU, PNG figures and the summary JSON.
 
-Every file is written under a temporary name in the output folder and renamed when complete,
-so an interrupted run never leaves a truncated file where a complete one is expected.
+Every file is written through :func:`replacing`: under a temporary name in the same folder,
+flushed to disk and renamed when complete, so an interrupted run (even by SIGKILL or a power
+cut) never leaves a truncated file where a complete one is expected.
 
 ``results.h5`` layout (SI units; attributes in brackets):
 
@@ -24,6 +25,7 @@ from __future__ import annotations
 
 import json
 import os
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -37,10 +39,46 @@ def _tmp(path: Path) -> Path:
     return path.with_name(f".{path.name}.{os.getpid()}.tmp{path.suffix}")
 
 
-def write_json_atomic(path: Path, obj) -> None:
+def _fsync(path: Path, directory: bool = False) -> None:
+    try:
+        fd = os.open(path, os.O_RDONLY | (getattr(os, "O_DIRECTORY", 0) if directory else 0))
+    except OSError:
+        if directory:
+            return         # a platform that cannot open folders (Windows): rename is enough
+        raise
+    try:
+        os.fsync(fd)
+    except OSError:
+        if not directory:
+            raise
+    finally:
+        os.close(fd)
+
+
+@contextmanager
+def replacing(path):
+    """Write ``path`` atomically: yields a temporary name next to it (same folder, same suffix).
+
+    When the block ends normally the temporary file is flushed to disk (fsync), renamed over
+    ``path`` (``os.replace``, atomic) and the folder entry flushed; when it raises, the
+    temporary file is removed. A reader, a crash or a SIGKILL therefore sees the old complete
+    file or the new complete file under ``path``, never a partial one.
+    """
+    path = Path(path)
     tmp = _tmp(path)
-    tmp.write_text(json.dumps(_jsonable(obj), indent=2, allow_nan=False) + "\n", encoding="utf-8")
-    os.replace(tmp, path)
+    try:
+        yield tmp
+        _fsync(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    _fsync(path.parent, directory=True)
+
+
+def write_json_atomic(path: Path, obj) -> None:
+    with replacing(path) as tmp:
+        tmp.write_text(json.dumps(_jsonable(obj), indent=2, allow_nan=False) + "\n", encoding="utf-8")
 
 
 def prepare_out_dir(out: Path) -> Path:
@@ -61,25 +99,22 @@ def prepare_out_dir(out: Path) -> Path:
 def write_results(out: Path, case, run: dict) -> None:
     out = prepare_out_dir(out)
     _write_h5(out / "results.h5", case, run)
-    tmp = _tmp(out / "flow.vtu")
-    run["flow"].write(tmp)
-    os.replace(tmp, out / "flow.vtu")
+    with replacing(out / "flow.vtu") as tmp:
+        run["flow"].write(tmp)
     _write_deposition_vtu(out / "deposition.vtu", run)
     if case.output.figures:
         from .figures import deposition_figure, trajectories_figure
         for name, fn in (("deposition.png", deposition_figure), ("trajectories.png", trajectories_figure)):
-            tmp = _tmp(out / name)
-            fn(run, case, tmp)
-            os.replace(tmp, out / name)
+            with replacing(out / name) as tmp:
+                fn(run, case, tmp)
 
 
 def _write_h5(path: Path, case, run: dict) -> None:
     import h5py
     from ..particles import state as st
-    tmp = _tmp(path)
     fa, res, dmap = run["fa"], run["result"], run["map"]
     ps = res.particles
-    with h5py.File(tmp, "w") as f:
+    with replacing(path) as tmp, h5py.File(tmp, "w") as f:
         f.attrs["case_toml"] = case.source or ""
         f.attrs["case_name"] = case.name
         f.attrs["valvedep_version"] = __version__
@@ -119,7 +154,6 @@ def _write_h5(path: Path, case, run: dict) -> None:
         g = f.create_group("regime")
         g.attrs["numbers"] = json.dumps(_jsonable(run["regime"].numbers))
         g.attrs["decisions"] = json.dumps({k: list(v) for k, v in run["regime"].decisions.items()})
-    os.replace(tmp, path)
 
 
 def _write_deposition_vtu(path: Path, run: dict) -> None:
@@ -134,6 +168,5 @@ def _write_deposition_vtu(path: Path, run: dict) -> None:
     mesh = meshio.Mesh(pts, cells, cell_data={
         "thickness": [run["thickness"][rows]], "deposited_volume": [vol[rows]],
         "bin": [rows.astype(np.int32)]})
-    tmp = _tmp(path)
-    mesh.write(tmp, file_format="vtu")
-    os.replace(tmp, path)
+    with replacing(path) as tmp:
+        mesh.write(tmp, file_format="vtu")

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import itertools
 import math
-import os
 from pathlib import Path
 
 import numpy as np
@@ -24,11 +23,13 @@ def _plt():
 
 
 def _save(fig, path: Path) -> Path:
+    from .results import replacing
     path = Path(path)
-    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
-    fig.savefig(tmp, dpi=120, format="png")
-    os.replace(tmp, path)
-    _plt().close(fig)
+    try:
+        with replacing(path) as tmp:
+            fig.savefig(tmp, dpi=120, format="png")
+    finally:
+        _plt().close(fig)
     return path
 
 
