@@ -6,10 +6,11 @@ criterion, the Lagrangian tracker), ``coupling`` (the time loop, deposition and 
 risk) and ``cases`` (case files, runner, sweeps, verifications). All quantities are SI.
 """
 
-from .errors import (CalibrationError, CaseError, FuelModelError, GeometryError, InputError,
-                     MaterialError, SolverError, UnitError, ValvedepError)
+from .errors import (CalibrationError, CaseError, CheckpointError, FuelModelError, GeometryError,
+                     InputError, MaterialError, SolverError, UnitError, ValvedepError)
 
 __version__ = "0.1.0"
 
 __all__ = ["ValvedepError", "InputError", "UnitError", "MaterialError", "CalibrationError",
-           "GeometryError", "SolverError", "FuelModelError", "CaseError", "__version__"]
+           "GeometryError", "SolverError", "FuelModelError", "CaseError", "CheckpointError",
+           "__version__"]

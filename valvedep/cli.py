@@ -113,13 +113,23 @@ def _cmd_sweep(args) -> int:
     case = resolve_case(args.case)
     axes = build_axes(case, args.set)
     out = args.out if args.out is not None else f"{case.output.dir}/{case.name}-sweep"
+    interval = None
+    if args.checkpoint_interval is not None:
+        try:
+            interval = parse_quantity(args.checkpoint_interval, "time")
+        except InputError as exc:
+            raise InputError(f"--checkpoint-interval: {exc}") from None
+        if interval < 0:
+            raise InputError(f"--checkpoint-interval {args.checkpoint_interval!r}: must be >= 0 "
+                             f"(0: after every point)")
     prepare_out_dir(out)   # a bad --out fails before any work
     log = (lambda s: None) if args.quiet else (lambda s: print(f"valvedep: {s}", file=sys.stderr, flush=True))
     res = run_sweep(case, axes, out, workers=args.workers, scheduler=args.scheduler,
-                    particles=args.particles, seed=args.seed, log=log)
+                    particles=args.particles, seed=args.seed, log=log, resume=args.resume,
+                    checkpoint_interval=interval)
     print(format_table(res.axes, res.points, res.summaries, res.errors))
-    print(f"{len(res.points)} points ({res.ran} run now, {len(res.points) - res.ran} found in "
-          f"{res.out}) in {res.seconds:.1f} s")
+    print(f"{len(res.points)} points ({res.ran} run now, {len(res.points) - res.ran} from the "
+          f"checkpoint in {res.out}) in {res.seconds:.1f} s")
     for f in res.files:
         print(f"wrote {f}")
     if args.json:
@@ -211,8 +221,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=_positive_int, default=1, help="local processes (default 1)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="Dask scheduler, e.g. tcp://127.0.0.1:8786 (needs valvedep[dask])")
-    p.add_argument("--out", default=None, help="sweep folder (default ./valvedep-out/CASE-sweep); "
-                                               "completed points found there are skipped")
+    p.add_argument("--out", default=None, help="sweep folder (default ./valvedep-out/CASE-sweep), "
+                                               "with the checkpoint.h5 of the sweep")
+    p.add_argument("--resume", action="store_true",
+                   help="continue from the folder's checkpoint.h5: skip its completed points "
+                        "(without --resume the sweep starts afresh and replaces the checkpoint)")
+    p.add_argument("--checkpoint-interval", default=None, metavar="SECONDS",
+                   help="least wall time between checkpoint writes as points finish, e.g. 30 or "
+                        "'2 min' (default the case's numerics.checkpoint_interval; 0: after "
+                        "every point; always at the end and on interruption)")
     p.add_argument("--particles", type=_positive_int, default=None, help="colloid parcels per point")
     p.add_argument("--seed", type=_nonnegative_int, default=None,
                    help="base seed (default the case's numerics.seed)")

@@ -46,6 +46,10 @@ class SolverError(ValvedepError):
         self.reached = reached
 
 
+class CheckpointError(ValvedepError):
+    """A checkpoint that cannot be resumed from: unreadable, or written by another case or sweep."""
+
+
 class FuelModelError(InputError):
     """A fuel state outside the validated range of a property correlation."""
 

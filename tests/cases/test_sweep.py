@@ -1,4 +1,5 @@
-"""Sweeps: --set parsing, seeds independent of workers and order, resume, Dask, outputs."""
+"""Sweeps: --set parsing, seeds independent of workers and order, checkpoint and resume, Dask,
+outputs. (The SIGKILL test of resuming is in test_sweep_resume.py.)"""
 
 import csv
 import importlib.util
@@ -185,49 +186,98 @@ def _counting(monkeypatch, fail_on=None, interrupt_after=None):
     return calls
 
 
+def _stored(out):
+    """(completed point ids, failed point ids) of DIR/checkpoint.h5."""
+    with h5py.File(out / "checkpoint.h5") as f:
+        return ([x.decode() for x in f["done/id"][()]], [x.decode() for x in f["failed/id"][()]])
+
+
 def test_an_interrupted_sweep_resumes_where_it_stopped(tmp_path, monkeypatch):
     axes = ["fuel.temperature=100:140:20"]
     calls = _counting(monkeypatch, interrupt_after=2)
     with pytest.raises(KeyboardInterrupt):
-        run_sweep(small(), build_axes(small(), axes), tmp_path, figures=False)
-    assert len(calls) == 3 and len(list((tmp_path / "points").glob("*.json"))) == 2
+        run_sweep(small(), build_axes(small(), axes), tmp_path, figures=False,
+                  checkpoint_interval=3600)    # only the interrupt writes the two points
+    assert len(calls) == 3 and len(_stored(tmp_path)[0]) == 2
     calls = _counting(monkeypatch)
-    res = run_sweep(small(), build_axes(small(), axes), tmp_path, figures=False)
+    res = run_sweep(small(), build_axes(small(), axes), tmp_path, figures=False, resume=True)
     assert len(calls) == 1 and res.ran == 1       # only the point that had not finished
-    # extending the grid runs only the new point; a changed case runs everything again
-    calls = _counting(monkeypatch)
-    res = run_sweep(small(), build_axes(small(), ["fuel.temperature=100:160:20"]), tmp_path,
-                    figures=False)
-    assert calls == [pytest.approx(433.15)] and res.ran == 1
+    assert len(_stored(tmp_path)[0]) == 3          # the end of the sweep is checkpointed
+    # a resumed finished sweep runs nothing and rewrites the same outputs
     rows = _rows(tmp_path / "sweep.csv")
-    assert [float(r["fuel.temperature"]) for r in rows] == pytest.approx([373.15, 393.15, 413.15, 433.15])
     calls = _counting(monkeypatch)
-    other = tiny(numerics={"particles": 61, "seed": 3})
-    run_sweep(other, build_axes(other, ["fuel.temperature=100:120:20"]), tmp_path, figures=False)
-    assert len(calls) == 2
+    res = run_sweep(small(), build_axes(small(), axes), tmp_path, figures=False, resume=True)
+    assert calls == [] and res.ran == 0 and _rows(tmp_path / "sweep.csv") == rows
+    # without resume a sweep starts afresh
+    calls = _counting(monkeypatch)
+    run_sweep(small(), build_axes(small(), axes), tmp_path, figures=False)
+    assert len(calls) == 3
 
 
-def test_a_damaged_point_file_is_run_again(tmp_path, monkeypatch):
-    axes = build_axes(small(), ["fuel.temperature=100,120"])
-    run_sweep(small(), axes, tmp_path, figures=False)
-    victim = sorted((tmp_path / "points").glob("*.json"))[0]
-    victim.write_text("{ truncated")
+@pytest.mark.parametrize("change, words", [
+    ({"axes": ["fuel.temperature=100:160:20"]}, ["axes", "413.15", "433.15"]),
+    ({"case": tiny(numerics={"particles": 60, "seed": 3}, drive={"pressure_drop": "3 MPa"})},
+     ["case content"]),
+    ({"seed": 4}, ["base seed", "checkpoint: 3; now: 4"]),
+    ({"particles": 61}, ["parcels per point", "checkpoint: 60; now: 61"]),
+])
+def test_resuming_another_sweep_names_what_differs(tmp_path, monkeypatch, change, words):
+    axes = ["fuel.temperature=100:140:20"]
+    _counting(monkeypatch, interrupt_after=1)
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(small(), build_axes(small(), axes), tmp_path, figures=False)
+    before = (tmp_path / "checkpoint.h5").read_bytes()
     calls = _counting(monkeypatch)
-    run_sweep(small(), axes, tmp_path, figures=False)
-    assert len(calls) == 1
+    case = change.get("case", small())
+    with pytest.raises(ValvedepError) as err:
+        run_sweep(case, build_axes(case, change.get("axes", axes)), tmp_path, figures=False,
+                  resume=True, seed=change.get("seed"), particles=change.get("particles"))
+    assert calls == [] and "different sweep" in str(err.value) and "\n" not in str(err.value)
+    for w in words:
+        assert w in str(err.value), str(err.value)
+    assert (tmp_path / "checkpoint.h5").read_bytes() == before     # left as it was
+
+
+def test_the_checkpoint_interval_decides_when_points_are_written(tmp_path, monkeypatch):
+    """0 writes after every point; a long interval only at the start, the end, an interrupt."""
+    from valvedep.cases import checkpoint as ck
+    writes = []
+    real = ck.SweepCheckpoint.write
+
+    def counting_write(self, n, done, failed):
+        writes.append(len(done))
+        return real(self, n, done, failed)
+    monkeypatch.setattr(ck.SweepCheckpoint, "write", counting_write)
+    axes = build_axes(small(), ["colloid.concentration=1e-4,2e-4,3e-4"])
+    run_sweep(small(), axes, tmp_path / "every", figures=False, checkpoint_interval=0)
+    assert writes == [0, 1, 2, 3, 3]
+    writes.clear()
+    run_sweep(small(), axes, tmp_path / "hourly", figures=False, checkpoint_interval=3600)
+    assert writes == [0, 3]
+    writes.clear()
+    # the default is the case's numerics.checkpoint_interval
+    case = tiny(numerics={"particles": 60, "seed": 3, "checkpoint_interval": 0})
+    run_sweep(case, build_axes(case, ["colloid.concentration=1e-4,2e-4,3e-4"]), tmp_path / "case",
+              figures=False)
+    assert writes == [0, 1, 2, 3, 3]
 
 
 def test_failed_points_are_reported_kept_out_and_retried(tmp_path, monkeypatch):
     axes = build_axes(small(), ["fuel.temperature=100:140:20"])
     _counting(monkeypatch, fail_on=393.15)
-    with pytest.raises(ValvedepError, match=r"1 of 3 sweep points failed.*synthetic"):
+    with pytest.raises(ValvedepError, match=r"1 of 3 sweep points failed.*synthetic.*--resume"):
         run_sweep(small(), axes, tmp_path, figures=False)
     rows = _rows(tmp_path / "sweep.csv")
     assert [bool(r["failure"]) for r in rows] == [False, True, False]
     assert rows[1]["deposition_rate_kg_per_h"] == "" and rows[0]["deposition_rate_kg_per_h"] != ""
+    done, failed = _stored(tmp_path)
+    assert len(done) == 2 and failed == [rows[1]["point_id"]]
+    with h5py.File(tmp_path / "checkpoint.h5") as f:
+        assert "synthetic failure" in f["failed/message"][0].decode()
     calls = _counting(monkeypatch)
-    res = run_sweep(small(), axes, tmp_path, figures=False)
+    res = run_sweep(small(), axes, tmp_path, figures=False, resume=True)
     assert calls == [pytest.approx(393.15)] and not res.errors
+    assert len(_stored(tmp_path)[0]) == 3 and _stored(tmp_path)[1] == []
 
 
 # --- outputs --------------------------------------------------------------------------------
@@ -264,4 +314,4 @@ def test_scheduler_without_dask_is_a_clear_error(monkeypatch, tmp_path):
     with pytest.raises(ValvedepError, match=r"valvedep\[dask\]"):
         run_sweep(small(), build_axes(small(), ["fuel.temperature=100"]), tmp_path,
                   scheduler="tcp://127.0.0.1:8786", figures=False)
-    assert not list((tmp_path / "points").glob("*.json"))
+    assert not (tmp_path / "checkpoint.h5").exists()     # a sweep that cannot start writes nothing

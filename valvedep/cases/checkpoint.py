@@ -1,22 +1,31 @@
-"""Checkpoints of a running case: the coupled loop's state in HDF5, atomically replaced.
+"""Checkpoints of a running case or sweep, in HDF5, atomically replaced (:func:`replacing`).
 
-A checkpoint holds the state of one tracking pass (epoch, two-way iteration) after a window,
-under a key that also fixes the case, the parcel count and the seed; ``valvedep run --resume``
-recomputes everything deterministic before that pass (mesh, cached flow, injection from the
-seed) and continues the pass from the stored window, so the final results are identical to an
-uninterrupted run. A completed run removes its checkpoint.
+Runs (:class:`Checkpointer`)
+    A checkpoint holds the state of one tracking pass (epoch, two-way iteration) after a
+    window, under a key that also fixes the case, the parcel count and the seed; ``valvedep run
+    --resume`` recomputes everything deterministic before that pass (mesh, cached flow,
+    injection from the seed) and continues the pass from the stored window, so the final
+    results are identical to an uninterrupted run. A completed run removes its checkpoint.
+Sweeps (:class:`SweepCheckpoint`)
+    A checkpoint holds the sweep's fingerprint and its finished points: the completed ones
+    with their summaries, the failed ones with their messages. ``valvedep sweep --resume``
+    skips the completed points and runs the others (the failed ones again); since every point
+    is a deterministic function of its case and seed, the results equal an uninterrupted
+    sweep's. The checkpoint stays after the sweep ends.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
-import os
 import time
 from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
+
+from ..errors import CheckpointError
+from .results import replacing
 
 CHECKPOINT_NAME = "checkpoint.h5"
 
@@ -51,8 +60,7 @@ class Checkpointer:
     def _write(self, key: str, state: dict) -> None:
         import h5py
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}.tmp")
-        with h5py.File(tmp, "w") as f:
+        with replacing(self.path) as tmp, h5py.File(tmp, "w") as f:
             f.attrs["key"] = key
             f.attrs["window"] = int(state["window"])
             f.attrs["injected"] = int(state["injected"])
@@ -60,7 +68,6 @@ class Checkpointer:
             for name, value in state.items():
                 if isinstance(value, np.ndarray):
                     f.create_dataset(name, data=value)
-        os.replace(tmp, self.path)
 
     def load(self, epoch: int, iteration: int) -> dict | None:
         """The stored state of this pass, or None."""
@@ -95,3 +102,120 @@ class Checkpointer:
             self.path.unlink()
         except FileNotFoundError:
             pass
+
+
+SWEEP_KIND = "valvedep sweep checkpoint"
+
+
+class SweepCheckpoint:
+    """The finished points of one sweep in ``folder/checkpoint.h5``.
+
+    Layout: attributes ``kind`` (:data:`SWEEP_KIND`), ``fingerprint`` (JSON object: what makes
+    two sweeps the same, e.g. case hash, axes, base seed, parcels, version) and ``points``
+    (the number of points of the sweep); group ``/done`` with datasets ``id`` (str), ``index``,
+    ``seed`` (int64) and ``summary`` (the run summary as JSON text, floats exact); group
+    ``/failed`` with ``id``, ``index``, ``seed`` and ``message``.
+
+    ``interval`` is the least wall time in seconds between two writes of :meth:`maybe_write`
+    (0: every call); :meth:`write` always writes.
+    """
+
+    def __init__(self, folder, fingerprint: dict, interval: float):
+        self.path = Path(folder) / CHECKPOINT_NAME
+        self.fingerprint = {str(k): v for k, v in fingerprint.items()}
+        self.interval = float(interval)
+        self._last = time.monotonic()
+
+    # --- reading --------------------------------------------------------------------------
+    def read(self) -> tuple[dict, dict] | None:
+        """``(done, failed)`` of the stored sweep, or None when there is no checkpoint.
+
+        ``done`` maps a point id to ``(seed, summary)``, ``failed`` a point id to ``(seed,
+        message)``. Raises :class:`CheckpointError` (one line) when the file cannot be read or
+        belongs to another sweep, naming what differs.
+        """
+        import h5py
+        if not self.path.exists():
+            return None
+        where = str(self.path)
+        try:
+            with h5py.File(self.path, "r") as f:
+                kind = f.attrs.get("kind")
+                if kind != SWEEP_KIND:
+                    what = ("a checkpoint of 'valvedep run'" if "key" in f.attrs
+                            else "not a sweep checkpoint")
+                    raise CheckpointError(f"--resume: {where} is {what}; give the sweep its own "
+                                          f"--out folder, or run without --resume to start afresh")
+                stored = json.loads(f.attrs["fingerprint"])
+                self._compare(stored)
+                done = {pid: (int(seed), json.loads(text)) for pid, seed, text in
+                        zip(_strings(f["done/id"]), f["done/seed"][()], _strings(f["done/summary"]))}
+                failed = {pid: (int(seed), msg) for pid, seed, msg in
+                          zip(_strings(f["failed/id"]), f["failed/seed"][()],
+                              _strings(f["failed/message"]))}
+        except CheckpointError:
+            raise
+        except (OSError, KeyError, ValueError, TypeError) as exc:
+            why = " ".join(str(exc).split()) or type(exc).__name__
+            raise CheckpointError(f"--resume: cannot read the sweep checkpoint {where} (damaged or "
+                                  f"truncated: {why}); remove it or run without --resume to start "
+                                  f"the sweep afresh") from None
+        return done, failed
+
+    def _compare(self, stored: dict) -> None:
+        diffs = [f"{k} (checkpoint: {_short(stored.get(k))}; now: {_short(v)})"
+                 for k, v in self.fingerprint.items() if stored.get(k) != v]
+        if diffs:
+            raise CheckpointError(f"--resume: {self.path} holds a different sweep, which differs "
+                                  f"in {', '.join(diffs)}; run without --resume to start this "
+                                  f"sweep afresh (it replaces the checkpoint)")
+
+    # --- writing --------------------------------------------------------------------------
+    def maybe_write(self, n_points: int, done: list, failed: list) -> bool:
+        """:meth:`write` if ``interval`` seconds have passed since the last write."""
+        if self.interval > 0 and time.monotonic() - self._last < self.interval:
+            return False
+        self.write(n_points, done, failed)
+        return True
+
+    def write(self, n_points: int, done: list, failed: list) -> None:
+        """Replace the checkpoint atomically.
+
+        ``done``: ``(id, index, seed, summary dict)`` per completed point; ``failed``: ``(id,
+        index, seed, message)`` per failed point.
+        """
+        import h5py
+        text = h5py.string_dtype()
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        with replacing(self.path) as tmp, h5py.File(tmp, "w") as f:
+            f.attrs["kind"] = SWEEP_KIND
+            f.attrs["fingerprint"] = json.dumps(self.fingerprint)
+            f.attrs["points"] = int(n_points)
+            for name, rows, last in (("done", done, "summary"), ("failed", failed, "message")):
+                g = f.create_group(name)
+                g.create_dataset("id", data=np.array([r[0] for r in rows], dtype=object), dtype=text)
+                g.create_dataset("index", data=np.array([r[1] for r in rows], dtype=np.int64))
+                g.create_dataset("seed", data=np.array([r[2] for r in rows], dtype=np.int64))
+                values = [_summary_json(r[3]) if name == "done" else str(r[3]) for r in rows]
+                g.create_dataset(last, data=np.array(values, dtype=object), dtype=text)
+        self._last = time.monotonic()
+
+
+def _strings(dataset) -> list[str]:
+    return [s.decode() if isinstance(s, bytes) else str(s) for s in dataset[()]]
+
+
+def _short(value, limit: int = 120) -> str:
+    text = str(value)
+    return text if len(text) <= limit else text[:limit - 1] + "…"
+
+
+def _summary_json(summary: dict) -> str:
+    """A run summary as JSON that reads back to equal values (NaN and inf included)."""
+    def plain(obj):
+        if isinstance(obj, np.ndarray):
+            return obj.tolist()
+        if isinstance(obj, np.generic):
+            return obj.item()
+        raise TypeError(f"a sweep summary holds a {type(obj).__name__}, not a JSON value")
+    return json.dumps(summary, default=plain, allow_nan=True)

@@ -17,9 +17,20 @@ Execution
     (``scheduler="tcp://host:port"``, the optional extra ``valvedep[dask]``). Points that share a
     flow state (geometry, drive, fuel, mesh) are released one after another so that the flow
     is solved once and read from the on-disk cache by the others.
-Resuming
-    Each completed point is stored atomically as ``DIR/points/<id>.json`` (``id`` a hash of the
-    point's full case and seed); a sweep started again on the same DIR skips those points.
+Checkpoint and resuming
+    ``DIR/checkpoint.h5`` (:class:`~valvedep.cases.checkpoint.SweepCheckpoint`, atomically
+    replaced) holds the sweep's fingerprint (:func:`fingerprint`: case content hash, axes, base
+    seed, parcels, version) and every finished point: completed ones with id, seed and summary,
+    failed ones with their message. It is written when the sweep starts, after a point finishes
+    once ``checkpoint_interval`` seconds (default ``numerics.checkpoint_interval``; 0: after
+    every point) have passed since the last write, at the end, and when the sweep is
+    interrupted or fails. With ``resume`` a sweep skips the completed points of the checkpoint
+    and runs the rest (failed points again); the results equal an uninterrupted sweep's. A
+    missing checkpoint means a start from scratch; one of another sweep, or an unreadable one,
+    is a :class:`~valvedep.errors.CheckpointError`. Without ``resume`` the sweep starts afresh
+    and replaces any checkpoint in DIR at its start (as ``run`` without ``--resume`` overwrites
+    its own). The checkpoint stays when the sweep ends, so that ``resume`` can retry failed
+    points or rewrite the outputs.
 Outputs in DIR
     ``sweep.csv`` (one row a point: the axes in SI, the seed, the point id, ``failure`` (empty,
     or why the point failed), then every scalar summary field),
@@ -45,6 +56,8 @@ import numpy as np
 
 from .. import __version__
 from ..errors import CaseError, ValvedepError
+from .checkpoint import SweepCheckpoint
+from .results import replacing
 from .schema import _SECTION_TYPES, AUTO, Case, with_overrides
 
 MAX_POINTS = 10_000
@@ -252,11 +265,47 @@ def make_points(case: Case, axes: list[Axis], particles: int | None = None,
         c = with_overrides(base, **over)
         s = point_seed(base_seed, values)
         c = with_overrides(c, numerics={"seed": s})
-        doc = {k2: v for k2, v in asdict(c).items() if k2 not in ("source", "name")}
-        pid = hashlib.sha256((json.dumps(doc, sort_keys=True, default=repr) + __version__)
-                             .encode()).hexdigest()[:16]
-        points.append(Point(k, values, c, s, pid))
+        points.append(Point(k, values, c, s, _point_id(c)))
     return points
+
+
+def _results_doc(case: Case) -> dict:
+    """The case's sections without the keys that cannot change a result (where files go, how
+    often to checkpoint): equal documents, equal results."""
+    doc = {name: asdict(getattr(case, name)) for name in _SECTION_TYPES}
+    doc["numerics"].pop("checkpoint_interval")
+    doc["output"].pop("dir")
+    return doc
+
+
+def _point_id(case: Case) -> str:
+    """A hash of the point's full case (seed included) and the valvedep version."""
+    return hashlib.sha256((json.dumps(_results_doc(case), sort_keys=True, default=repr)
+                           + __version__).encode()).hexdigest()[:16]
+
+
+def fingerprint(case: Case, axes: list[Axis], particles: int | None = None,
+                seed: int | None = None) -> dict:
+    """What makes two sweeps the same sweep (a checkpoint of one resumes only the other).
+
+    The case content (a hash of every key that can change a result, except the seed and the
+    parcel count, which are listed apart), the axes with their SI values in order, the base
+    seed, the parcels per point and the valvedep version.
+    """
+    doc = _results_doc(case)
+    doc["numerics"].pop("seed")
+    doc["numerics"].pop("particles")
+    doc["output"].pop("figures")            # sweep points never draw figures
+    doc["name"] = case.name
+    content = json.dumps(doc, sort_keys=True, default=repr).encode()
+    return {
+        "case content": hashlib.sha256(content).hexdigest()[:16],
+        "axes": "; ".join(f"{a.key}=" + ",".join(repr(v) for v in a.values)
+                          + (f" {a.unit}" if a.unit else "") for a in axes),
+        "base seed": int(case.numerics.seed if seed is None else seed),
+        "parcels per point": int(case.numerics.particles if particles is None else particles),
+        "valvedep version": __version__,
+    }
 
 
 def run_point(case: Case) -> dict:
@@ -266,6 +315,7 @@ def run_point(case: Case) -> dict:
 
 
 def _worker_init(threads: int) -> None:
+    _exit_with_parent()
     try:
         import numba
         numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
@@ -273,7 +323,26 @@ def _worker_init(threads: int) -> None:
         pass
 
 
-# --- storing points -----------------------------------------------------------------------
+def _exit_with_parent() -> None:
+    """End this worker process as soon as the sweep process that started it is gone.
+
+    A sweep killed with SIGKILL cannot stop its pool; without this its workers would finish
+    their point and then wait for work forever. The parent's sentinel becomes ready when it dies.
+    """
+    import multiprocessing as mp
+    import multiprocessing.connection
+    import threading
+    parent = mp.parent_process()
+    if parent is None or parent.sentinel is None:
+        return
+
+    def watch():
+        mp.connection.wait([parent.sentinel])
+        os._exit(1)
+    threading.Thread(target=watch, name="valvedep-exit-with-parent", daemon=True).start()
+
+
+# --- JSON-ready values --------------------------------------------------------------------
 def _plain(obj):
     if isinstance(obj, dict):
         return {str(k): _plain(v) for k, v in obj.items()}
@@ -282,32 +351,6 @@ def _plain(obj):
     if hasattr(obj, "item") and callable(obj.item):
         return obj.item()
     return obj
-
-
-def _write_json(path: Path, obj) -> None:
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(_plain(obj), indent=1) + "\n", encoding="utf-8")
-    os.replace(tmp, path)
-
-
-def load_done(out: Path, point: Point) -> dict | None:
-    """The stored summary of ``point`` if a previous sweep completed it, else None."""
-    path = out / "points" / f"{point.id}.json"
-    if not path.is_file():
-        return None
-    try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None          # a damaged file: the point runs again
-    if doc.get("id") != point.id or doc.get("seed") != point.seed or "summary" not in doc:
-        return None
-    return doc["summary"]
-
-
-def _store(out: Path, point: Point, summary: dict) -> None:
-    _write_json(out / "points" / f"{point.id}.json",
-                {"id": point.id, "index": point.index, "seed": point.seed,
-                 "point": point.values, "summary": summary})
 
 
 # --- execution ----------------------------------------------------------------------------
@@ -330,7 +373,7 @@ class _Inline:
     def wait_one(self, pending):
         return [next(iter(pending))]
 
-    def close(self):
+    def close(self, cancel: bool = False):
         pass
 
 
@@ -403,47 +446,96 @@ class SweepResult:
     points: list
     summaries: list          # per point: summary dict, or None (failed)
     errors: dict             # point index → message
-    ran: int                 # points run now (the others were found in DIR)
+    ran: int                 # points run now (the others were in the checkpoint)
     seconds: float
     files: list
 
 
 def run_sweep(case: Case, axes: list[Axis], out, workers: int = 1, scheduler: str | None = None,
               particles: int | None = None, seed: int | None = None,
-              log: Callable[[str], None] | None = None, figures: bool = True) -> SweepResult:
-    """Run every point not already in ``out``; write sweep.csv, sweep.h5 and the figures."""
+              log: Callable[[str], None] | None = None, figures: bool = True,
+              resume: bool = False, checkpoint_interval: float | None = None) -> SweepResult:
+    """Run the sweep in ``out``; write checkpoint.h5, sweep.csv, sweep.h5 and the figures.
+
+    ``resume`` skips the points completed in ``out/checkpoint.h5``; ``checkpoint_interval``
+    (s, default ``numerics.checkpoint_interval``; 0: after every point) is the least wall time
+    between two checkpoint writes while points finish. Raises
+    :class:`~valvedep.errors.CheckpointError` for a checkpoint of another sweep or an
+    unreadable one (only with ``resume``) and :class:`SweepError` when points failed.
+    """
     from .results import prepare_out_dir
     t0 = time.perf_counter()
     log = log or (lambda s: None)
     points = make_points(case, axes, particles, seed)
     out = prepare_out_dir(Path(out))
-    (out / "points").mkdir(exist_ok=True)
-    summaries: list[dict | None] = [load_done(out, p) for p in points]
+    interval = (case.numerics.checkpoint_interval if checkpoint_interval is None
+                else float(checkpoint_interval))
+    if not (math.isfinite(interval) and interval >= 0):
+        raise SweepError(f"checkpoint interval {interval!r} s: must be a number >= 0")
+    ckpt = SweepCheckpoint(out, fingerprint(case, axes, particles, seed), interval)
+    summaries: list[dict | None] = [None] * len(points)
+    before: dict[int, str] = {}      # failures stored by an earlier attempt, not yet retried
+    if resume:
+        stored = ckpt.read()
+        if stored is None:
+            log(f"resuming from scratch: no sweep checkpoint in {out}")
+        else:
+            done, failed = stored
+            for p in points:
+                if p.id in done and done[p.id][0] == p.seed:
+                    summaries[p.index] = done[p.id][1]
+                elif p.id in failed:
+                    before[p.index] = failed[p.id][1]
+            log(f"resuming from {ckpt.path}: {sum(s is not None for s in summaries)} of "
+                f"{len(points)} points completed" + (f", {len(before)} failed before (run again)"
+                                                     if before else ""))
+    elif ckpt.path.exists():
+        log(f"starting afresh: the checkpoint in {out} is replaced (--resume continues it)")
     todo = [p for p, s in zip(points, summaries) if s is None]
-    log(f"sweep of {case.name}: {len(points)} points, {len(points) - len(todo)} already in {out}, "
-        f"{len(todo)} to run")
+    log(f"sweep of {case.name}: {len(points)} points, {len(points) - len(todo)} from the "
+        f"checkpoint, {len(todo)} to run")
     errors: dict[int, str] = {}
-    if todo:
-        ex = _executor(workers, scheduler)
+
+    def save(always: bool) -> None:
+        done = [(p.id, p.index, p.seed, summaries[p.index]) for p in points
+                if summaries[p.index] is not None]
+        why = {**before, **errors}
+        failed = [(p.id, p.index, p.seed, why[p.index]) for p in points
+                  if summaries[p.index] is None and p.index in why]
+        (ckpt.write if always else ckpt.maybe_write)(len(points), done, failed)
+
+    ex = _executor(workers, scheduler) if todo else None
+    try:
+        save(always=True)                   # this sweep's checkpoint from the start on
+        if todo:
+            _drive(ex, todo, summaries, errors, log, len(points), lambda: save(always=False))
+    except BaseException:
         try:
-            _drive(ex, todo, out, summaries, errors, log, len(points))
-        except KeyboardInterrupt:
-            if hasattr(ex, "pool"):
-                ex.close(cancel=True)
-            raise
+            save(always=True)
+        except OSError as exc:   # keep the original error (an interrupt, say) the one raised
+            log(f"could not write the checkpoint {ckpt.path}: {exc}")
+        if ex is not None:
+            ex.close(cancel=True)
+        raise
+    if ex is not None:
         ex.close()
+    save(always=True)
     files = write_outputs(out, case, axes, points, summaries, errors, figures=figures)
     res = SweepResult(out, axes, points, summaries, errors, len(todo), time.perf_counter() - t0, files)
     if errors:
         first = min(errors)
         raise SweepError(f"{len(errors)} of {len(points)} sweep points failed (first: point "
                          f"{_describe(points[first].values, axes)}: {errors[first]}); the others "
-                         f"are in {out}/sweep.csv; run the sweep again to retry the failed ones")
+                         f"are in {out}/sweep.csv; run the sweep again with --resume to retry only "
+                         f"the failed ones")
     return res
 
 
-def _drive(ex, todo, out, summaries, errors, log, n_total):
-    """Release one point per flow group first, the rest of a group once its flow is solved."""
+def _drive(ex, todo, summaries, errors, log, n_total, finished):
+    """Release one point per flow group first, the rest of a group once its flow is solved.
+
+    ``finished()`` is called after every point that completed or failed (the checkpoint).
+    """
     groups: dict[str, list] = {}
     for p in todo:
         groups.setdefault(p.flow_group, []).append(p)
@@ -463,11 +555,11 @@ def _drive(ex, todo, out, summaries, errors, log, n_total):
                 log(f"point {p.index + 1}/{n_total} FAILED: {errors[p.index]}")
             else:
                 summaries[p.index] = summary
-                _store(out, p, summary)
                 done_count += 1
                 log(f"point {p.index + 1}/{n_total} done ({done_count}/{n_total}): "
                     f"{_describe(p.values)} -> deposition {summary['deposition_rate_kg_per_h']:.4g} "
                     f"kg/h, risk {summary['risk_index']:.3g} ({summary['seconds']:.1f} s)")
+            finished()
             for q in groups.pop(p.flow_group, []):     # the group's flow is now cached
                 pending[ex.submit(q.case)] = q
 
@@ -522,13 +614,11 @@ def read_csv(path) -> list[dict]:
 def write_outputs(out: Path, case, axes, points, summaries, errors, figures=True) -> list[Path]:
     cols, rows = table(axes, points, summaries, errors)
     files = [out / "sweep.csv", out / "sweep.h5"]
-    tmp = out / f".sweep.csv.{os.getpid()}.tmp"
-    with open(tmp, "w", newline="", encoding="utf-8") as fh:
+    with replacing(files[0]) as tmp, open(tmp, "w", newline="", encoding="utf-8") as fh:
         w = csv.DictWriter(fh, fieldnames=cols, restval="", extrasaction="ignore")
         w.writeheader()
         for r in rows:
             w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in r.items()})
-    os.replace(tmp, files[0])
     _write_h5(files[1], case, axes, cols, rows)
     if figures:
         from .study_figures import sweep_figures
@@ -546,9 +636,8 @@ def _column(rows, c):
 
 def _write_h5(path: Path, case, axes, cols, rows) -> None:
     import h5py
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     shape = tuple(len(a.values) for a in axes)
-    with h5py.File(tmp, "w") as f:
+    with replacing(path) as tmp, h5py.File(tmp, "w") as f:
         f.attrs["case_name"] = case.name
         f.attrs["case_toml"] = case.source or ""
         f.attrs["valvedep_version"] = __version__
@@ -571,7 +660,6 @@ def _write_h5(path: Path, case, axes, cols, rows) -> None:
             else:
                 pts.create_dataset(c, data=col)
                 grid.create_dataset(c, data=col.reshape(shape))
-    os.replace(tmp, path)
 
 
 def format_table(axes, points, summaries, errors) -> str:
