@@ -197,6 +197,7 @@ def bench_broad_phase(tr, ps, dt, reps=5):
     items = np.zeros(n, np.int64)
     pcell = np.zeros(n, np.int64)
     sdat = np.zeros((n, 8))
+    sbox = np.zeros((n, 4))
     bt = np.zeros(n)
     bj = np.zeros(n, np.int64)
 
@@ -204,9 +205,9 @@ def bench_broad_phase(tr, ps, dt, reps=5):
         build_cells(mid[:, 0], mid[:, 1], act, lo[0], lo[1], cell, rows, nb, start, items,
                     pcell)
         gather_chords(ps.pos, ps.time, ps.diameter, ps.status, snap_pos, snap_t, start,
-                      items, nb, sdat)
+                      items, nb, sdat, sbox)
         pair_candidates(ps.vel, ps.vel, snap_t, ps.time, lo[0], lo[1], cell, rows, nb, start,
-                        items, sdat, bt, bj, 1e-6)
+                        items, sdat, sbox, bt, bj, 1e-6)
     once()
     t0 = time.perf_counter()
     for _ in range(reps):

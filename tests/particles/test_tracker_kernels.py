@@ -316,7 +316,7 @@ def test_participants_vs_numpy(rng):
     mask = np.zeros(n, np.bool_)
     mid = np.zeros((n, 2))
     count, chord, dmax, lx, ly, hy = co.participants(pos, snap, clock, snap_t, status, diam,
-                                                      mask, mid)
+                                                      mask, mid, np.zeros((7, 6)))
     dep = status == st.DEPOSITED
     ref = ((status == st.ACTIVE) & (clock > snap_t)) | dep
     mref = np.where(dep[:, None], pos, 0.5 * (snap + pos))

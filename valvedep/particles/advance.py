@@ -46,8 +46,9 @@ from numba import njit, prange
 
 from . import state as st
 from .forces import (P_AXI, P_CFL, P_GAP_CHECK, P_GAP_MIN, P_MAX_SUB, P_MU, P_ORDER, P_PG,
-                     P_RHO_F, P_V_SLIDE, P_WALL, P_WALL_RANGE, relaxation, target_velocity)
-from .integrate import relax_2d
+                     P_RHO_F, P_V_SLIDE, P_WALL, P_WALL_RANGE, acceleration, relaxation,
+                     target_velocity)
+from .integrate import phi_factors, relax_2d, relax_2d_phi
 from .interpolate import p1_gradient, p1_value, p2_laplacian, p2_velocity
 from .locate import barycentric, grid_cell, in_element, locate
 from .walls import nearest_walls, segment_closest, walls_within
@@ -250,7 +251,11 @@ def advance_block(k0, k1, order, t_end, pos, vel, diam, rho, status, reason, ele
                 full = False
             kx = 0.0
             ky = 0.0
-            x1, y1, vx1, vy1 = relax_2d(x, y, vx, vy, w0x, w0y, 0.0, 0.0, tau_n, tau_t, nx, ny, h)
+            # one set of exponential factors for the predictor and the corrector (same h, τ)
+            fn = phi_factors(h / tau_n)
+            ft = fn if tau_t == tau_n else phi_factors(h / tau_t)
+            x1, y1, vx1, vy1 = relax_2d_phi(x, y, vx, vy, w0x, w0y, 0.0, 0.0, tau_n, tau_t, nx,
+                                            ny, fn, ft)
             ep = e
             if order2:
                 ep = e
@@ -267,8 +272,9 @@ def advance_block(k0, k1, order, t_end, pos, vel, diam, rho, status, reason, ele
                         fate_pos[i, 0] = x
                         fate_pos[i, 1] = y
                         break
-                    tq_n, tq_t, bx, by = relaxation(qx, qy, qxx, qxy, qyx, qyy, rgx, rgy, vx1,
-                                                    vy1, d, rp, d1, d2, nx, ny, prm)
+                    # τ stays frozen from the start of the sub-step: only a is re-evaluated
+                    bx, by = acceleration(qx, qy, qxx, qxy, qyx, qyy, rgx, rgy, vx1, vy1, d, rp,
+                                          prm)
                     w1x, w1y = target_velocity(qx, qy, bx, by, tau_n, tau_t, nx, ny)
                     if sliding:
                         wn = (w1x - wvel[s1, 0]) * nx + (w1y - wvel[s1, 1]) * ny
@@ -277,8 +283,8 @@ def advance_block(k0, k1, order, t_end, pos, vel, diam, rho, status, reason, ele
                             w1y -= wn * ny
                     kx = (w1x - w0x) / h
                     ky = (w1y - w0y) / h
-                    x1, y1, vx1, vy1 = relax_2d(x, y, vx, vy, w0x, w0y, kx, ky, tau_n, tau_t,
-                                                nx, ny, h)
+                    x1, y1, vx1, vy1 = relax_2d_phi(x, y, vx, vy, w0x, w0y, kx, ky, tau_n,
+                                                    tau_t, nx, ny, fn, ft)
             if not np.isfinite(x1 + y1 + vx1 + vy1):
                 status[i] = st.ERROR
                 reason[i] = st.NONFINITE_STATE
@@ -404,15 +410,19 @@ def advance_block(k0, k1, order, t_end, pos, vel, diam, rho, status, reason, ele
 def advance_step(t_end, pos, vel, diam, rho, status, reason, elem, clock, fate_time,
                  fate_pos, fate_tag, ev_kind, ev_other, nsub_out, snap_pos, snap_vel, snap_time,
                  origin, inv, size, neighbors, elements, elem_p2, velocity, pressure, grid,
-                 gstart, gitems, wstart, witems, wlow, segs, seg_tags, wvel, gaps, prm, order):
-    """Advance every ACTIVE particle whose clock is before ``t_end`` (parallel over particles).
+                 gstart, gitems, wstart, witems, wlow, segs, seg_tags, wvel, gaps, prm, order,
+                 m):
+    """Advance the ACTIVE particles among ``order[:m]`` whose clock is before ``t_end``
+    (parallel over particles).
 
-    Particles are visited in the sequence ``order`` (n,) int64, a permutation (the tracker
-    sorts it by element now and then so that neighbouring iterations read neighbouring mesh
-    data: a 2–3x gain from the cache on a 50 k-element mesh). The state at the start of the step is copied into ``snap_pos`` (n, 2), ``snap_vel``
-    (n, 2) and ``snap_time`` (n,) for the particle–particle narrow phase.
+    Particles are visited in the sequence ``order`` (int64 particle indices; the tracker
+    keeps it sorted by element so that neighbouring iterations read neighbouring mesh data:
+    a 2–3x gain from the cache on a 50 k-element mesh). The state at the start of the step
+    of every visited particle is copied into ``snap_pos`` (n, 2), ``snap_vel`` (n, 2) and
+    ``snap_time`` (n,) for the particle–particle narrow phase (see :func:`reset_snapshots`
+    for the particles not visited).
     """
-    n = pos.shape[0]
+    n = m
     nblocks = (n + BLOCK - 1) // BLOCK
     for b in prange(nblocks):
         advance_block(b * BLOCK, min(n, (b + 1) * BLOCK), order, t_end, pos, vel, diam, rho,
@@ -420,3 +430,17 @@ def advance_step(t_end, pos, vel, diam, rho, status, reason, elem, clock, fate_t
                       ev_other, nsub_out, snap_pos, snap_vel, snap_time, origin, inv, size,
                       neighbors, elements, elem_p2, velocity, pressure, grid, gstart, gitems,
                       wstart, witems, wlow, segs, seg_tags, wvel, gaps, prm)
+
+
+@njit(cache=True, parallel=True)
+def reset_snapshots(pos, vel, clock, snap_pos, snap_vel, snap_time, ev_kind, ev_other):
+    """The snapshot and event slots of a particle that does not move in this call: its chord
+    is a point (it takes no part in the pair search) and it has no event."""
+    for i in prange(pos.shape[0]):
+        snap_pos[i, 0] = pos[i, 0]
+        snap_pos[i, 1] = pos[i, 1]
+        snap_vel[i, 0] = vel[i, 0]
+        snap_vel[i, 1] = vel[i, 1]
+        snap_time[i] = clock[i]
+        ev_kind[i] = EV_NONE
+        ev_other[i] = -1

@@ -120,42 +120,70 @@ def cell_hash(ix, iy, rows, nbuckets):
     cells sharing a bucket (the fold, or iy outside [−1, rows − 2]) only add candidates that
     the narrow phase rejects."""
     h = ix * rows + iy + 1
+    if nbuckets & (nbuckets - 1) == 0:
+        return h & (nbuckets - 1)          # a power of two (the tracker's): no division
     return h % nbuckets if h >= 0 else (nbuckets - 1) - ((-h - 1) % nbuckets)
 
 
-@njit(cache=True)
-def participants(pos, snap_pos, clock, snap_time, status, diam, mask, mid):
+@njit(cache=True, parallel=True)
+def participants(pos, snap_pos, clock, snap_time, status, diam, mask, mid, partial):
     """The particles taking part in the pair search, in one pass: ACTIVE ones that moved in
     this call (``clock > snap_time``) and DEPOSITED targets.
 
     Writes ``mask[i]`` and the chord midpoints ``mid`` (n, 2) (a deposit's own position) and
     returns ``(count, chord, d_max, lo_x, lo_y, hi_y)``: the longest chord (m), the largest
-    diameter (m) and the box of the participants' midpoints (m).
+    diameter (m) and the box of the participants' midpoints (m). ``partial`` (nchunks, 6) is
+    scratch for the per-chunk reductions (parallel over chunks; counts, minima and maxima do
+    not depend on the order of reduction).
     """
+    n = pos.shape[0]
+    nchunks = partial.shape[0]
+    size = (n + nchunks - 1) // nchunks
+    for c in prange(nchunks):
+        count = 0
+        chord = 0.0
+        d_max = 0.0
+        lo_x = np.inf
+        lo_y = np.inf
+        hi_y = -np.inf
+        for i in range(c * size, min(n, (c + 1) * size)):
+            dep = status[i] == st.DEPOSITED
+            m = (status[i] == st.ACTIVE and clock[i] > snap_time[i]) or dep
+            mask[i] = m
+            mx = 0.5 * (snap_pos[i, 0] + pos[i, 0])
+            my = 0.5 * (snap_pos[i, 1] + pos[i, 1])
+            if dep:
+                mx = pos[i, 0]
+                my = pos[i, 1]
+            mid[i, 0] = mx
+            mid[i, 1] = my
+            if m:
+                count += 1
+                chord = max(chord, np.hypot(pos[i, 0] - snap_pos[i, 0],
+                                            pos[i, 1] - snap_pos[i, 1]))
+                d_max = max(d_max, diam[i])
+                lo_x = min(lo_x, mx)
+                lo_y = min(lo_y, my)
+                hi_y = max(hi_y, my)
+        partial[c, 0] = count
+        partial[c, 1] = chord
+        partial[c, 2] = d_max
+        partial[c, 3] = lo_x
+        partial[c, 4] = lo_y
+        partial[c, 5] = hi_y
     count = 0
     chord = 0.0
     d_max = 0.0
     lo_x = np.inf
     lo_y = np.inf
     hi_y = -np.inf
-    for i in range(pos.shape[0]):
-        dep = status[i] == st.DEPOSITED
-        m = (status[i] == st.ACTIVE and clock[i] > snap_time[i]) or dep
-        mask[i] = m
-        mx = 0.5 * (snap_pos[i, 0] + pos[i, 0])
-        my = 0.5 * (snap_pos[i, 1] + pos[i, 1])
-        if dep:
-            mx = pos[i, 0]
-            my = pos[i, 1]
-        mid[i, 0] = mx
-        mid[i, 1] = my
-        if m:
-            count += 1
-            chord = max(chord, np.hypot(pos[i, 0] - snap_pos[i, 0], pos[i, 1] - snap_pos[i, 1]))
-            d_max = max(d_max, diam[i])
-            lo_x = min(lo_x, mx)
-            lo_y = min(lo_y, my)
-            hi_y = max(hi_y, my)
+    for c in range(nchunks):
+        count += int(partial[c, 0])
+        chord = max(chord, partial[c, 1])
+        d_max = max(d_max, partial[c, 2])
+        lo_x = min(lo_x, partial[c, 3])
+        lo_y = min(lo_y, partial[c, 4])
+        hi_y = max(hi_y, partial[c, 5])
     return count, chord, d_max, lo_x, lo_y, hi_y
 
 
@@ -193,15 +221,23 @@ def build_cells(px, py, active, lo_x, lo_y, cell, rows, nbuckets, cell_start, ce
 
 @njit(cache=True, parallel=True)
 def gather_chords(pos, clock, diam, status, snap_pos, snap_time, cell_start, cell_items,
-                  nbuckets, sdat):
+                  nbuckets, sdat, sbox):
     """Copy every participant's chord into ``sdat`` (m, 8) in bucket order, so that the
     narrow phase reads the candidates of a bucket contiguously (one cache line each):
     ``[x0, y0, wx, wy, t0, t1, r, deposited]`` — chord start (m), chord velocity (m/s),
-    start and end time (s; −inf, +inf for deposits), radius (m), 1.0 for a deposit."""
+    start and end time (s; −inf, +inf for deposits), radius (m), 1.0 for a deposit.
+
+    ``sbox`` (m, 4) gets each swept disc's bounding circle ``[cx, cy, reach, 0]``: the chord
+    midpoint and half the chord length plus the radius (m); every point of the particle
+    during the step lies within ``reach`` of the centre."""
     for k in prange(cell_start[nbuckets]):
         i = cell_items[k]
         r = 0.5 * diam[i]
+        sbox[k, 3] = 0.0
         if status[i] == st.DEPOSITED:
+            sbox[k, 0] = pos[i, 0]
+            sbox[k, 1] = pos[i, 1]
+            sbox[k, 2] = r
             sdat[k, 0] = pos[i, 0]
             sdat[k, 1] = pos[i, 1]
             sdat[k, 2] = 0.0
@@ -219,12 +255,17 @@ def gather_chords(pos, clock, diam, status, snap_pos, snap_time, cell_start, cel
             sdat[k, 4] = t0
             sdat[k, 5] = t1
             sdat[k, 7] = 0.0
+            hx = 0.5 * (pos[i, 0] - snap_pos[i, 0])
+            hy = 0.5 * (pos[i, 1] - snap_pos[i, 1])
+            sbox[k, 0] = snap_pos[i, 0] + hx
+            sbox[k, 1] = snap_pos[i, 1] + hy
+            sbox[k, 2] = r + np.sqrt(hx * hx + hy * hy)
         sdat[k, 6] = r
 
 
 @njit(cache=True, parallel=True)
 def pair_candidates(vel, snap_vel, snap_time, clock, lo_x, lo_y, cell, rows, nbuckets,
-                    cell_start, cell_items, sdat, best_t, best_j, vmin):
+                    cell_start, cell_items, sdat, sbox, best_t, best_j, vmin):
     """Earliest contact candidate of every moving ACTIVE particle (prange over the sorted
     participants; see :func:`gather_chords`).
 
@@ -232,6 +273,10 @@ def pair_candidates(vel, snap_vel, snap_time, clock, lo_x, lo_y, cell, rows, nbu
     in ``cell_items``. A candidate counts only if the normal approach speed computed from the
     particles' velocities at the contact instant (linear in time between the snapshot and
     the end of the step, as reported in the event) exceeds ``vmin`` too.
+
+    Candidates whose bounding circles (``sbox``) are apart cannot touch during the step and
+    are skipped before the exact narrow phase (most of the 3 × 3 cells' content: the cells are
+    sized by the largest particle and the longest chord, a typical pair reaches much less).
     """
     m = cell_start[nbuckets]
     for k in prange(m):
@@ -247,6 +292,9 @@ def pair_candidates(vel, snap_vel, snap_time, clock, lo_x, lo_y, cell, rows, nbu
         ts_i = sdat[k, 4]
         te_i = sdat[k, 5]
         ri = sdat[k, 6]
+        cxi = sbox[k, 0]
+        cyi = sbox[k, 1]
+        rei = sbox[k, 2]
         hm = 0.5 * (te_i - ts_i)
         ix = int((x0i + wix * hm - lo_x) / cell)
         iy = int((y0i + wiy * hm - lo_y) / cell)
@@ -266,6 +314,11 @@ def pair_candidates(vel, snap_vel, snap_time, clock, lo_x, lo_y, cell, rows, nbu
                 for q in range(q0, q1):
                     if q == k:
                         continue
+                    gx = sbox[q, 0] - cxi
+                    gy = sbox[q, 1] - cyi
+                    reach = (rei + sbox[q, 2]) * (1.0 + 1e-9)
+                    if gx * gx + gy * gy > reach * reach:
+                        continue                       # bounding circles apart
                     dep = sdat[q, 7] != 0.0
                     ta = max(ts_i, sdat[q, 4])
                     tb = min(te_i, sdat[q, 5])

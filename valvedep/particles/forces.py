@@ -247,14 +247,18 @@ def relaxation(ux, uy, uxx, uxy, uyx, uyy, sgx, sgy, vx, vy, d, rho_p, h1, h2, n
         near wall), and the non-drag acceleration a (m/s²); the target velocity follows from
         :func:`target_velocity`.
     """
+    tau_n, tau_t = relaxation_times(ux, uy, vx, vy, d, rho_p, h1, h2, prm)
+    ax, ay = acceleration(ux, uy, uxx, uxy, uyx, uyy, sgx, sgy, vx, vy, d, rho_p, prm)
+    return tau_n, tau_t, ax, ay
+
+
+@njit(cache=True)
+def relaxation_times(ux, uy, vx, vy, d, rho_p, h1, h2, prm):
+    """The drag part of :func:`relaxation`: (tau_n, tau_t), s."""
     rho_f = prm[P_RHO_F]
     mu = prm[P_MU]
-    ca = prm[P_CA]
-    r = 0.5 * d
     vol = np.pi * d * d * d / 6.0
-    m_p = rho_p * vol
-    m_f = rho_f * vol
-    m_eff = m_p + ca * m_f
+    m_eff = rho_p * vol + prm[P_CA] * (rho_f * vol)
     slx = ux - vx
     sly = uy - vy
     f_sn = 1.0
@@ -264,9 +268,22 @@ def relaxation(ux, uy, uxx, uxy, uyx, uyy, sgx, sgy, vx, vy, d, rho_p, h1, h2, n
     fn = 1.0
     ft = 1.0
     if prm[P_WALL] != 0.0:
-        fn, ft = wall_factors(h1, h2, r, prm)
-    tau_n = m_eff / (beta0 * fn)
-    tau_t = m_eff / (beta0 * ft)
+        fn, ft = wall_factors(h1, h2, 0.5 * d, prm)
+    return m_eff / (beta0 * fn), m_eff / (beta0 * ft)
+
+
+@njit(cache=True)
+def acceleration(ux, uy, uxx, uxy, uyx, uyy, sgx, sgy, vx, vy, d, rho_p, prm):
+    """The non-drag part of :func:`relaxation`: (ax, ay), m/s² — gravity and buoyancy, the
+    undisturbed-flow force, added mass and lift over the effective mass m_p + C_A m_f.
+    (The corrector of the ETD2 step needs only this: the relaxation times stay frozen.)"""
+    rho_f = prm[P_RHO_F]
+    mu = prm[P_MU]
+    ca = prm[P_CA]
+    vol = np.pi * d * d * d / 6.0
+    m_p = rho_p * vol
+    m_f = rho_f * vol
+    m_eff = m_p + ca * m_f
     fx = (m_p - m_f) * prm[P_GX]
     fy = (m_p - m_f) * prm[P_GY]
     mode = prm[P_PG]
@@ -283,10 +300,10 @@ def relaxation(ux, uy, uxx, uxy, uyx, uyy, sgx, sgy, vx, vy, d, rho_p, h1, h2, n
                 fx += m_f * sgx
                 fy += m_f * sgy
     if prm[P_LIFT] != 0.0:
-        lx, ly = saffman_mei_lift(slx, sly, uyx - uxy, d, rho_f, mu)
+        lx, ly = saffman_mei_lift(ux - vx, uy - vy, uyx - uxy, d, rho_f, mu)
         fx += lx
         fy += ly
-    return tau_n, tau_t, fx / m_eff, fy / m_eff
+    return fx / m_eff, fy / m_eff
 
 
 @njit(cache=True)

@@ -51,11 +51,7 @@ def relax_1d(x0, v0, w0, k, tau, h):
 
     Returns (x(h), v(h)). Units: x m, v and w0 m/s, k m/s², tau and h s.
     """
-    s = h / tau
-    e, em, p2, p3 = phi_factors(s)
-    v1 = v0 * e + w0 * em + k * tau * p2
-    x1 = x0 + tau * (v0 * em + w0 * p2) + k * tau * tau * p3
-    return x1, v1
+    return _relax_1d_phi(x0, v0, w0, k, tau, phi_factors(h / tau))
 
 
 @njit(cache=True)
@@ -65,9 +61,18 @@ def relax_2d(x0, y0, vx, vy, wx, wy, kx, ky, tau_n, tau_t, nx, ny, h):
 
     Returns (x, y, vx, vy) after time h.
     """
+    fn = phi_factors(h / tau_n)
+    ft = fn if tau_t == tau_n else phi_factors(h / tau_t)
+    return relax_2d_phi(x0, y0, vx, vy, wx, wy, kx, ky, tau_n, tau_t, nx, ny, fn, ft)
+
+
+@njit(cache=True)
+def relax_2d_phi(x0, y0, vx, vy, wx, wy, kx, ky, tau_n, tau_t, nx, ny, fn, ft):
+    """:func:`relax_2d` with the factors ``fn = phi_factors(h/tau_n)`` and
+    ``ft = phi_factors(h/tau_t)`` given (the predictor and the corrector of one sub-step
+    share them: one exponential instead of two)."""
     if tau_n == tau_t:
-        s = h / tau_n
-        e, em, p2, p3 = phi_factors(s)
+        e, em, p2, p3 = fn
         tt = tau_n * tau_n * p3
         return (x0 + tau_n * (vx * em + wx * p2) + kx * tt,
                 y0 + tau_n * (vy * em + wy * p2) + ky * tt,
@@ -79,7 +84,13 @@ def relax_2d(x0, y0, vx, vy, wx, wy, kx, ky, tau_n, tau_t, nx, ny, h):
     wt = -wx * ny + wy * nx
     kn = kx * nx + ky * ny
     kt = -kx * ny + ky * nx
-    dn, vn1 = relax_1d(0.0, vn, wn, kn, tau_n, h)
-    dt, vt1 = relax_1d(0.0, vt, wt, kt, tau_t, h)
+    dn, vn1 = _relax_1d_phi(0.0, vn, wn, kn, tau_n, fn)
+    dt, vt1 = _relax_1d_phi(0.0, vt, wt, kt, tau_t, ft)
     return (x0 + dn * nx - dt * ny, y0 + dn * ny + dt * nx,
             vn1 * nx - vt1 * ny, vn1 * ny + vt1 * nx)
+
+
+@njit(cache=True)
+def _relax_1d_phi(x0, v0, w0, k, tau, f):
+    e, em, p2, p3 = f
+    return x0 + tau * (v0 * em + w0 * p2) + k * tau * tau * p3, v0 * e + w0 * em + k * tau * p2

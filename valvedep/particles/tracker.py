@@ -47,7 +47,7 @@ from ..constants import STANDARD_GRAVITY
 from ..errors import InputError, SolverError
 from ..fieldarrays import FieldArrays
 from . import state as st
-from .advance import EV_PAIR, EV_WALL, advance_step
+from .advance import EV_PAIR, EV_WALL, advance_step, reset_snapshots
 from .collisions import (REBOUND, STICK, apply_outcomes_kernel, build_cells, gather_chords,
                          pair_candidates, participants, resolve_pairs)
 from .forces import (N_PARAMS, P_AXI, P_CA, P_CFL, P_GAP_CHECK, P_GAP_MIN, P_GX, P_GY, P_LIFT,
@@ -149,6 +149,10 @@ class TrackerOptions:
             raise InputError(f"TrackerOptions.slide_below = {self.slide_below}; must be >= 0")
         p[P_V_SLIDE] = self.slide_below
         return p
+
+
+def _pow2_at_least(k: int) -> int:
+    return 1 << max(0, int(k) - 1).bit_length()
 
 
 def merge_walls(segs: np.ndarray, tags: np.ndarray, wvel: np.ndarray, rtol: float = 1e-9):
@@ -262,18 +266,21 @@ class Tracker:
         self.mask = np.zeros(n, np.bool_)
         self.pcell = np.zeros(n, np.int64)
         self.cell_items = np.zeros(n, np.int64)
-        self.cell_cap = 2 * n + 64
+        self.cell_cap = _pow2_at_least(2 * n + 64)
         self.cell_start = np.zeros(self.cell_cap + 1, np.int64)
         self.best_t = np.zeros(n)
         self.best_j = np.full(n, -1, np.int64)
         self.sdat = np.zeros((n, 8))
+        self.sbox = np.zeros((n, 4))
+        self.partial = np.zeros((64, 6))        # per-chunk reductions of ``participants``
         self.substeps = np.zeros(n, np.int64)   # sub-steps per particle since creation
         self.order = np.arange(n, dtype=np.int64)
         self._since_sort = 0
 
     def workspace_bytes_per_particle(self, n: int = 1_000_000) -> float:
         """Bytes of tracker workspace per particle for a set of n particles."""
-        return (16 + 16 + 8 + 1 + 8 + 16 + 1 + 8 + 8 + 8 + 8 + 8 + 64 + 8) + 8 * (2 * n + 65) / n
+        return ((16 + 16 + 8 + 1 + 8 + 16 + 1 + 8 + 8 + 8 + 8 + 8 + 64 + 32 + 8)
+                + 8 * (_pow2_at_least(2 * n + 64) + 1) / n)
 
     def reorder(self, ps: st.ParticleSet) -> np.ndarray:
         """Permute ``ps`` so that particles are stored in element order (faster tracking:
@@ -319,18 +326,32 @@ class Tracker:
     #: Steps between two re-sorts of the processing order by element.
     SORT_EVERY = 16
 
+    #: Below this fraction of the set moving in a call, only the movers are visited.
+    WORK_LIST_BELOW = 0.25
+
     def _step(self, ps: st.ParticleSet, t1: float) -> None:
         f = self.field
-        if self._since_sort == 0:
-            self.order[:] = np.argsort(ps.elem, kind="stable")
-        self._since_sort = (self._since_sort + 1) % self.SORT_EVERY
+        n = len(ps)
+        need = (ps.status == st.ACTIVE) & (ps.time < t1)
+        m = int(np.count_nonzero(need))
+        if m < self.WORK_LIST_BELOW * n:
+            # a call after contacts: a few particles finish their step; visit only them
+            work = self.order[need[self.order]]
+            reset_snapshots(ps.pos, ps.vel, ps.time, self.snap_pos, self.snap_vel,
+                            self.snap_time, self.ev_kind, self.ev_other)
+        else:
+            if self._since_sort == 0:
+                self.order[:] = np.argsort(ps.elem, kind="stable")
+            self._since_sort = (self._since_sort + 1) % self.SORT_EVERY
+            work = self.order
+            m = n
         advance_step(t1, ps.pos, ps.vel, ps.diameter, ps.density, ps.status, ps.reason,
                      ps.elem, ps.time, ps.fate_time, ps.fate_pos, ps.fate_tag, self.ev_kind,
                      self.ev_other, self.substeps, self.snap_pos, self.snap_vel, self.snap_time, self.origin,
                      self.inv, self.size, f.neighbors, f.elements, f.elem_p2, f.velocity,
                      f.pressure, self.grid, self.gstart, self.gitems, self.wstart,
                      self.witems, self.wlow, self.wall_segments, self.wall_tags, self.wall_velocity,
-                     self.gaps, self.prm, self.order)
+                     self.gaps, self.prm, work, m)
 
     def _pairs(self, ps: st.ParticleSet) -> int:
         """Broad phase (cell list) + narrow phase + resolution; returns accepted pairs."""
@@ -339,20 +360,21 @@ class Tracker:
         mask = self.mask
         mid = self.mid
         count, chord, d_max, lo_x, lo_y, hi_y = participants(
-            ps.pos, self.snap_pos, ps.time, self.snap_time, ps.status, ps.diameter, mask, mid)
+            ps.pos, self.snap_pos, ps.time, self.snap_time, ps.status, ps.diameter, mask, mid,
+            self.partial)
         if count < 2:
             return 0
         cell = float(d_max + chord) * (1 + 1e-9)
         lo = (lo_x, lo_y)
         rows = int((hi_y - lo_y) / cell) + 3                   # cells per column (+2)
-        nb = self.cell_cap
+        nb = min(self.cell_cap, _pow2_at_least(2 * count + 64))   # ~2 buckets per participant
         build_cells(mid[:, 0], mid[:, 1], mask, lo[0], lo[1], cell, rows, nb,
                     self.cell_start, self.cell_items, self.pcell)
         gather_chords(ps.pos, ps.time, ps.diameter, ps.status, self.snap_pos, self.snap_time,
-                      self.cell_start, self.cell_items, nb, self.sdat)
+                      self.cell_start, self.cell_items, nb, self.sdat, self.sbox)
         self.best_j[:] = -1
         pair_candidates(ps.vel, self.snap_vel, self.snap_time, ps.time, lo[0], lo[1], cell,
-                        rows, nb, self.cell_start, self.cell_items, self.sdat, self.best_t,
+                        rows, nb, self.cell_start, self.cell_items, self.sdat, self.sbox, self.best_t,
                         self.best_j, float(self.prm[P_V_SLIDE]))
         return resolve_pairs(ps.pos, ps.vel, ps.time, ps.status, self.snap_pos, self.snap_vel,
                              self.snap_time, self.best_t, self.best_j, self.ev_kind,
