@@ -82,19 +82,20 @@ def test_p2_velocity_gradient_laplacian_vs_numpy(mesh, rng):
     v, el, p2, elem_p2, nbr = mesh
     origin, inv, size = lo.element_geometry(v, el)
     vel = rng.normal(size=(len(p2), 2))
+    ev = ip.pack_velocity(elem_p2, vel)
     for _ in range(60):
         e = int(rng.integers(len(el)))
         w = rng.dirichlet([1, 1, 1])
         x, y = w @ v[el[e]]
         l1, l2 = lo.barycentric(x, y, e, origin, inv)
-        ux, uy, uxx, uxy, uyx, uyy = ip.p2_velocity(e, l1, l2, inv, elem_p2, vel)
+        ux, uy, uxx, uxy, uyx, uyy = ip.p2_velocity(e, l1, l2, inv, ev)
         u, gx, gy, lap, _ = _p2_ref(v, el, elem_p2, vel, e, x, y)
         scale = np.abs(vel).max()
         np.testing.assert_allclose([ux, uy], u, atol=1e-12 * scale)
         gs = scale / size[e]
         np.testing.assert_allclose([uxx, uyx], gx, atol=1e-6 * gs)
         np.testing.assert_allclose([uxy, uyy], gy, atol=1e-6 * gs)
-        lx, ly = ip.p2_laplacian(e, inv, elem_p2, vel)
+        lx, ly = ip.p2_laplacian(e, inv, ev)
         np.testing.assert_allclose([lx, ly], lap, rtol=1e-4, atol=1e-4 * gs / size[e])
 
 
@@ -105,15 +106,16 @@ def test_p2_reproduces_quadratic_field_exactly(mesh, rng):
     fx = lambda x, y: 1 + 2 * s * x - 3 * s * y + 4 * (s * x) ** 2 + s * x * s * y  # noqa
     vel = np.column_stack([fx(p2[:, 0], p2[:, 1]), fx(p2[:, 1], p2[:, 0])])
     pres = fx(v[:, 0], v[:, 1]) * 0 + 7 * s * v[:, 0] - 2 * s * v[:, 1]
+    ev = ip.pack_velocity(elem_p2, vel)
     for _ in range(40):
         e = int(rng.integers(len(el)))
         x, y = rng.dirichlet([1, 1, 1]) @ v[el[e]]
         l1, l2 = lo.barycentric(x, y, e, origin, inv)
-        ux, uy, uxx, uxy, uyx, uyy = ip.p2_velocity(e, l1, l2, inv, elem_p2, vel)
+        ux, uy, uxx, uxy, uyx, uyy = ip.p2_velocity(e, l1, l2, inv, ev)
         np.testing.assert_allclose([ux, uy], [fx(x, y), fx(y, x)], rtol=1e-12)
         np.testing.assert_allclose(uxx, 2 * s + 8 * s * s * x + s * s * y, rtol=1e-9)
         np.testing.assert_allclose(uxy, -3 * s + s * s * x, rtol=1e-9)
-        lx, ly = ip.p2_laplacian(e, inv, elem_p2, vel)
+        lx, ly = ip.p2_laplacian(e, inv, ev)
         np.testing.assert_allclose([lx, ly], [8 * s * s, 8 * s * s], rtol=1e-8)
         np.testing.assert_allclose(ip.p1_gradient(e, inv, el, pres), [7 * s, -2 * s],
                                    rtol=1e-10)

@@ -71,17 +71,17 @@ BLOCK = 256
 
 
 @njit(cache=True)
-def fluid_at(x, y, e, l1, l2, inv, elements, elem_p2, velocity, pressure, prm):
+def fluid_at(x, y, e, l1, l2, inv, elements, evel, pressure, prm):
     """Fluid velocity, velocity gradient and (−∇p + μ∇²u)/ρ_f at a located point.
 
     Returns (ux, uy, uxx, uxy, uyx, uyy, sgx, sgy, ok) with ok False if any is not finite.
     """
-    ux, uy, uxx, uxy, uyx, uyy = p2_velocity(e, l1, l2, inv, elem_p2, velocity)
+    ux, uy, uxx, uxy, uyx, uyy = p2_velocity(e, l1, l2, inv, evel)
     sgx = 0.0
     sgy = 0.0
     if prm[P_PG] == 2.0:
         dpx, dpy = p1_gradient(e, inv, elements, pressure)
-        lx, ly = p2_laplacian(e, inv, elem_p2, velocity)
+        lx, ly = p2_laplacian(e, inv, evel)
         if prm[P_AXI] != 0.0 and y > 0.0:       # r–z vector Laplacian, no swirl
             lx += uxy / y
             ly += uyy / y - uy / (y * y)
@@ -112,8 +112,8 @@ def local_gap(x, y, e, vx, vy, r, origin, inv, neighbors, elements, grid, gstart
 @njit(cache=True)
 def advance_block(k0, k1, order, t_end, pos, vel, diam, rho, status, reason, elem, clock,
                   fate_time, fate_pos, fate_tag, ev_kind, ev_other, nsub_out, snap_pos,
-                  snap_vel, snap_time, origin, inv, size, neighbors, elements, elem_p2,
-                  velocity, pressure, grid, gstart, gitems, wstart, witems, wlow, segs,
+                  snap_vel, snap_time, origin, inv, size, neighbors, elements, evel,
+                  pressure, grid, gstart, gitems, wstart, witems, wlow, segs,
                   seg_tags, wvel, gaps, prm):
     """Advance the particles ``order[k0:k1]`` from ``clock[i]`` to ``t_end`` (or to their
     first contact/fate), after copying their state into the snapshot arrays.
@@ -218,7 +218,7 @@ def advance_block(k0, k1, order, t_end, pos, vel, diam, rho, status, reason, ele
                 break
             nsub += 1
             ux, uy, uxx, uxy, uyx, uyy, sgx, sgy, ok = fluid_at(
-                x, y, e, l1, l2, inv, elements, elem_p2, velocity, pressure, prm)
+                x, y, e, l1, l2, inv, elements, evel, pressure, prm)
             if not ok:
                 status[i] = st.ERROR
                 reason[i] = st.NONFINITE_FIELD
@@ -264,7 +264,7 @@ def advance_block(k0, k1, order, t_end, pos, vel, diam, rho, status, reason, ele
                     ep, p1, p2 = locate(x1, y1, e, origin, inv, neighbors, grid, gstart, gitems)
                 if ep >= 0:
                     qx, qy, qxx, qxy, qyx, qyy, rgx, rgy, ok = fluid_at(
-                        x1, y1, ep, p1, p2, inv, elements, elem_p2, velocity, pressure, prm)
+                        x1, y1, ep, p1, p2, inv, elements, evel, pressure, prm)
                     if not ok:
                         status[i] = st.ERROR
                         reason[i] = st.NONFINITE_FIELD
@@ -409,7 +409,7 @@ def advance_block(k0, k1, order, t_end, pos, vel, diam, rho, status, reason, ele
 @njit(cache=True, parallel=True)
 def advance_step(t_end, pos, vel, diam, rho, status, reason, elem, clock, fate_time,
                  fate_pos, fate_tag, ev_kind, ev_other, nsub_out, snap_pos, snap_vel, snap_time,
-                 origin, inv, size, neighbors, elements, elem_p2, velocity, pressure, grid,
+                 origin, inv, size, neighbors, elements, evel, pressure, grid,
                  gstart, gitems, wstart, witems, wlow, segs, seg_tags, wvel, gaps, prm, order,
                  m):
     """Advance the ACTIVE particles among ``order[:m]`` whose clock is before ``t_end``
@@ -428,7 +428,7 @@ def advance_step(t_end, pos, vel, diam, rho, status, reason, elem, clock, fate_t
         advance_block(b * BLOCK, min(n, (b + 1) * BLOCK), order, t_end, pos, vel, diam, rho,
                       status, reason, elem, clock, fate_time, fate_pos, fate_tag, ev_kind,
                       ev_other, nsub_out, snap_pos, snap_vel, snap_time, origin, inv, size,
-                      neighbors, elements, elem_p2, velocity, pressure, grid, gstart, gitems,
+                      neighbors, elements, evel, pressure, grid, gstart, gitems,
                       wstart, witems, wlow, segs, seg_tags, wvel, gaps, prm)
 
 

@@ -9,11 +9,23 @@ P2 shape functions in barycentric coordinates (λ0, λ1, λ2), node order of
 
 with ∇N_i = (4 λ_i − 1) ∇λ_i, ∇N_ij = 4 (λ_j ∇λ_i + λ_i ∇λ_j), ∇²N_i = 4 |∇λ_i|²,
 ∇²N_ij = 8 ∇λ_i·∇λ_j (the ∇λ are constant per element: ∇λ1, ∇λ2 are the rows of J⁻¹).
+
+The P2 velocity is read from a per-element copy, ``evel`` (ne, 12) =
+``[u_x, u_y]`` of the six nodes in that order (:func:`pack_velocity`): one contiguous
+96-byte row per element instead of six gathers from the node array, which is what the
+tracker's inner loop waits on.
 """
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
+
+
+def pack_velocity(elem_p2: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+    """Per-element nodal velocities (ne, 12) float64 from ``FieldArrays.elem_p2`` (ne, 6)
+    and ``FieldArrays.velocity`` (n_p2, 2), m/s."""
+    return np.ascontiguousarray(velocity[elem_p2].reshape(len(elem_p2), 12), dtype=np.float64)
 
 
 @njit(cache=True)
@@ -26,7 +38,7 @@ def _grad_lambda(e, inv):
 
 
 @njit(cache=True)
-def p2_velocity(e, l1, l2, inv, elem_p2, velocity):
+def p2_velocity(e, l1, l2, inv, evel):
     """P2 velocity and its gradient at barycentric (λ1, λ2) of element e.
 
     Returns
@@ -56,29 +68,29 @@ def p2_velocity(e, l1, l2, inv, elem_p2, velocity):
     dn4y = 4.0 * (l2 * g1y + l1 * g2y)
     dn5x = 4.0 * (l0 * g2x + l2 * g0x)
     dn5y = 4.0 * (l0 * g2y + l2 * g0y)
-    i0 = elem_p2[e, 0]
-    i1 = elem_p2[e, 1]
-    i2 = elem_p2[e, 2]
-    i3 = elem_p2[e, 3]
-    i4 = elem_p2[e, 4]
-    i5 = elem_p2[e, 5]
-    ux = (n0 * velocity[i0, 0] + n1 * velocity[i1, 0] + n2 * velocity[i2, 0]
-          + n3 * velocity[i3, 0] + n4 * velocity[i4, 0] + n5 * velocity[i5, 0])
-    uy = (n0 * velocity[i0, 1] + n1 * velocity[i1, 1] + n2 * velocity[i2, 1]
-          + n3 * velocity[i3, 1] + n4 * velocity[i4, 1] + n5 * velocity[i5, 1])
-    uxx = (dn0x * velocity[i0, 0] + dn1x * velocity[i1, 0] + dn2x * velocity[i2, 0]
-           + dn3x * velocity[i3, 0] + dn4x * velocity[i4, 0] + dn5x * velocity[i5, 0])
-    uxy = (dn0y * velocity[i0, 0] + dn1y * velocity[i1, 0] + dn2y * velocity[i2, 0]
-           + dn3y * velocity[i3, 0] + dn4y * velocity[i4, 0] + dn5y * velocity[i5, 0])
-    uyx = (dn0x * velocity[i0, 1] + dn1x * velocity[i1, 1] + dn2x * velocity[i2, 1]
-           + dn3x * velocity[i3, 1] + dn4x * velocity[i4, 1] + dn5x * velocity[i5, 1])
-    uyy = (dn0y * velocity[i0, 1] + dn1y * velocity[i1, 1] + dn2y * velocity[i2, 1]
-           + dn3y * velocity[i3, 1] + dn4y * velocity[i4, 1] + dn5y * velocity[i5, 1])
+    v0x = evel[e, 0]
+    v0y = evel[e, 1]
+    v1x = evel[e, 2]
+    v1y = evel[e, 3]
+    v2x = evel[e, 4]
+    v2y = evel[e, 5]
+    v3x = evel[e, 6]
+    v3y = evel[e, 7]
+    v4x = evel[e, 8]
+    v4y = evel[e, 9]
+    v5x = evel[e, 10]
+    v5y = evel[e, 11]
+    ux = n0 * v0x + n1 * v1x + n2 * v2x + n3 * v3x + n4 * v4x + n5 * v5x
+    uy = n0 * v0y + n1 * v1y + n2 * v2y + n3 * v3y + n4 * v4y + n5 * v5y
+    uxx = dn0x * v0x + dn1x * v1x + dn2x * v2x + dn3x * v3x + dn4x * v4x + dn5x * v5x
+    uxy = dn0y * v0x + dn1y * v1x + dn2y * v2x + dn3y * v3x + dn4y * v4x + dn5y * v5x
+    uyx = dn0x * v0y + dn1x * v1y + dn2x * v2y + dn3x * v3y + dn4x * v4y + dn5x * v5y
+    uyy = dn0y * v0y + dn1y * v1y + dn2y * v2y + dn3y * v3y + dn4y * v4y + dn5y * v5y
     return ux, uy, uxx, uxy, uyx, uyy
 
 
 @njit(cache=True)
-def p2_laplacian(e, inv, elem_p2, velocity):
+def p2_laplacian(e, inv, evel):
     """Cartesian Laplacian (∇²ux, ∇²uy) of the P2 velocity, constant in element e, 1/(m·s)."""
     g0x, g0y, g1x, g1y, g2x, g2y = _grad_lambda(e, inv)
     c0 = 4.0 * (g0x * g0x + g0y * g0y)
@@ -90,9 +102,8 @@ def p2_laplacian(e, inv, elem_p2, velocity):
     lx = 0.0
     ly = 0.0
     for k, c in ((0, c0), (1, c1), (2, c2), (3, c3), (4, c4), (5, c5)):
-        i = elem_p2[e, k]
-        lx += c * velocity[i, 0]
-        ly += c * velocity[i, 1]
+        lx += c * evel[e, 2 * k]
+        ly += c * evel[e, 2 * k + 1]
     return lx, ly
 
 

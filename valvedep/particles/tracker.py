@@ -53,6 +53,7 @@ from .collisions import (REBOUND, STICK, apply_outcomes_kernel, build_cells, gat
 from .forces import (N_PARAMS, P_AXI, P_CA, P_CFL, P_GAP_CHECK, P_GAP_MIN, P_GX, P_GY, P_LIFT,
                      P_MAX_SUB, P_MU, P_ORDER, P_PAIRS, P_PG, P_RHO_F, P_SN, P_WALL,
                      P_V_SLIDE, P_WALL_EPS, P_WALL_RANGE)
+from .interpolate import pack_velocity
 from .locate import build_grid, element_geometry
 from .walls import OPEN_GAP, build_wall_cells, vertex_gaps, wall_arc_origin
 
@@ -237,6 +238,7 @@ class Tracker:
         self.prm = self.options.params(field)
         self.max_diameter = float(max_diameter)
         self.origin, self.inv, self.size = element_geometry(field.vertices, field.elements)
+        self.evel = pack_velocity(field.elem_p2, field.velocity)
         self.grid, self.gstart, self.gitems = build_grid(field.vertices, field.elements,
                                                          cells_per_element)
         self.wall_segments, self.wall_tags, self.wall_velocity = merge_walls(
@@ -348,7 +350,7 @@ class Tracker:
         advance_step(t1, ps.pos, ps.vel, ps.diameter, ps.density, ps.status, ps.reason,
                      ps.elem, ps.time, ps.fate_time, ps.fate_pos, ps.fate_tag, self.ev_kind,
                      self.ev_other, self.substeps, self.snap_pos, self.snap_vel, self.snap_time, self.origin,
-                     self.inv, self.size, f.neighbors, f.elements, f.elem_p2, f.velocity,
+                     self.inv, self.size, f.neighbors, f.elements, self.evel,
                      f.pressure, self.grid, self.gstart, self.gitems, self.wstart,
                      self.witems, self.wlow, self.wall_segments, self.wall_tags, self.wall_velocity,
                      self.gaps, self.prm, work, m)
