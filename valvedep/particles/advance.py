@@ -70,7 +70,7 @@ MAX_SLIDE_CONTACTS = 50
 BLOCK = 256
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def fluid_at(x, y, e, l1, l2, inv, elements, evel, pressure, prm):
     """Fluid velocity, velocity gradient and (−∇p + μ∇²u)/ρ_f at a located point.
 
@@ -262,9 +262,11 @@ def advance_block(k0, k1, order, t_end, pos, vel, diam, rho, status, reason, ele
                 inside, p1, p2 = in_element(x1, y1, ep, origin, inv)
                 if not inside:
                     ep, p1, p2 = locate(x1, y1, e, origin, inv, neighbors, grid, gstart, gitems)
+                # evaluated unconditionally (in element 0 if x* left the mesh, then unused):
+                # an inlined helper inside a branch costs reference-count updates
+                qx, qy, qxx, qxy, qyx, qyy, rgx, rgy, ok = fluid_at(
+                    x1, y1, max(ep, 0), p1, p2, inv, elements, evel, pressure, prm)
                 if ep >= 0:
-                    qx, qy, qxx, qxy, qyx, qyy, rgx, rgy, ok = fluid_at(
-                        x1, y1, ep, p1, p2, inv, elements, evel, pressure, prm)
                     if not ok:
                         status[i] = st.ERROR
                         reason[i] = st.NONFINITE_FIELD
@@ -421,6 +423,11 @@ def advance_step(t_end, pos, vel, diam, rho, status, reason, elem, clock, fate_t
     of every visited particle is copied into ``snap_pos`` (n, 2), ``snap_vel`` (n, 2) and
     ``snap_time`` (n,) for the particle–particle narrow phase (see :func:`reset_snapshots`
     for the particles not visited).
+
+    ``prm`` is passed as a tuple of floats (``tuple(Tracker.prm)``), not as an array: a
+    tuple is a value, while every use of an array in a branch of an inlined helper costs an
+    atomic reference-count update on the array's shared header, which the threads then pass
+    back and forth (measured: 1.3x instead of 1.8x on two cores).
     """
     n = m
     nblocks = (n + BLOCK - 1) // BLOCK

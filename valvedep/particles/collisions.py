@@ -57,7 +57,7 @@ REBOUND = 0
 STICK = 1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def chord_at(i, t, snap_pos, snap_time, pos, clock):
     """Position of particle i at time t on its chord over the step (m)."""
     t0 = snap_time[i]
@@ -69,7 +69,7 @@ def chord_at(i, t, snap_pos, snap_time, pos, clock):
     return pos[i, 0], pos[i, 1]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _vel_at(i, t, snap_vel, snap_time, vel, clock):
     """Velocity (vx, vy) of particle i at time t, linear in time over its step (m/s)."""
     t0 = snap_time[i]
@@ -300,15 +300,24 @@ def pair_candidates(vel, snap_vel, snap_time, clock, lo_x, lo_y, cell, rows, nbu
         iy = int((y0i + wiy * hm - lo_y) / cell)
         bt = np.inf
         bj = -1
-        for ox in range(-1, 2):
+        # a neighbouring column (row) can hold a partner only if i's bounding circle comes
+        # within cell/2 (the largest reach of any participant) of the shared edge
+        near = (rei + 0.5 * cell) * (1.0 + 1e-6)
+        ex = cxi - (lo_x + ix * cell)
+        ey = cyi - (lo_y + iy * cell)
+        ox0 = -1 if ex <= near else 0
+        ox1 = 1 if cell - ex <= near else 0
+        oy0 = -1 if ey <= near else 0
+        oy1 = 1 if cell - ey <= near else 0
+        for ox in range(ox0, ox1 + 1):
             c = cell_hash(ix + ox, iy, rows, nbuckets)
-            whole = c >= 1 and c + 2 <= nbuckets    # cells iy−1..iy+1: one bucket range
-            for part in range(1 if whole else 3):   # else (at the fold) bucket by bucket
-                if whole:
-                    q0 = cell_start[c - 1]
-                    q1 = cell_start[c + 2]
+            whole = c + oy0 >= 0 and c + oy1 + 1 <= nbuckets   # rows iy+oy0..iy+oy1: one
+            for part in range(1 if whole else oy1 - oy0 + 1):  # range, else (at the fold)
+                if whole:                                     # bucket by bucket
+                    q0 = cell_start[c + oy0]
+                    q1 = cell_start[c + oy1 + 1]
                 else:
-                    cj = cell_hash(ix + ox, iy + part - 1, rows, nbuckets)
+                    cj = cell_hash(ix + ox, iy + oy0 + part, rows, nbuckets)
                     q0 = cell_start[cj]
                     q1 = cell_start[cj + 1]
                 for q in range(q0, q1):

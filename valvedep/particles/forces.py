@@ -180,7 +180,7 @@ def gcb_parallel(eps):
     return 1.0 / (1.0 - 9.0 / 16.0 * a + a3 / 8.0 - 45.0 / 256.0 * a3 * a - a3 * a * a / 16.0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def wall_factors(h1, h2, r, prm):
     """Normal and tangential drag factors (f_n, f_t) from the nearest wall at centre
     distance h1 and the opposite wall at h2 (m; inf if none), superposing the increments
@@ -227,7 +227,7 @@ def saffman_mei_lift(wx, wy, omega, d, rho_f, mu):
     return k * wy * omega, -k * wx * omega
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def relaxation(ux, uy, uxx, uxy, uyx, uyy, sgx, sgy, vx, vy, d, rho_p, h1, h2, nx, ny,
                prm):
     """Relaxation times and target velocity of one particle.
@@ -252,7 +252,7 @@ def relaxation(ux, uy, uxx, uxy, uyx, uyy, sgx, sgy, vx, vy, d, rho_p, h1, h2, n
     return tau_n, tau_t, ax, ay
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def relaxation_times(ux, uy, vx, vy, d, rho_p, h1, h2, prm):
     """The drag part of :func:`relaxation`: (tau_n, tau_t), s."""
     rho_f = prm[P_RHO_F]
@@ -272,7 +272,7 @@ def relaxation_times(ux, uy, vx, vy, d, rho_p, h1, h2, prm):
     return m_eff / (beta0 * fn), m_eff / (beta0 * ft)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def acceleration(ux, uy, uxx, uxy, uyx, uyy, sgx, sgy, vx, vy, d, rho_p, prm):
     """The non-drag part of :func:`relaxation`: (ax, ay), m/s² — gravity and buoyancy, the
     undisturbed-flow force, added mass and lift over the effective mass m_p + C_A m_f.

@@ -28,7 +28,7 @@ def pack_velocity(elem_p2: np.ndarray, velocity: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(velocity[elem_p2].reshape(len(elem_p2), 12), dtype=np.float64)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _grad_lambda(e, inv):
     g1x = inv[e, 0]
     g1y = inv[e, 1]
@@ -37,7 +37,7 @@ def _grad_lambda(e, inv):
     return -g1x - g2x, -g1y - g2y, g1x, g1y, g2x, g2y
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def p2_velocity(e, l1, l2, inv, evel):
     """P2 velocity and its gradient at barycentric (λ1, λ2) of element e.
 
@@ -89,7 +89,7 @@ def p2_velocity(e, l1, l2, inv, evel):
     return ux, uy, uxx, uxy, uyx, uyy
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def p2_laplacian(e, inv, evel):
     """Cartesian Laplacian (∇²ux, ∇²uy) of the P2 velocity, constant in element e, 1/(m·s)."""
     g0x, g0y, g1x, g1y, g2x, g2y = _grad_lambda(e, inv)
@@ -107,7 +107,7 @@ def p2_laplacian(e, inv, evel):
     return lx, ly
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def p1_gradient(e, inv, elements, values):
     """Gradient of the P1 interpolant of vertex ``values`` in element e (constant)."""
     g0x, g0y, g1x, g1y, g2x, g2y = _grad_lambda(e, inv)
@@ -117,7 +117,7 @@ def p1_gradient(e, inv, elements, values):
     return g0x * v0 + g1x * v1 + g2x * v2, g0y * v0 + g1y * v1 + g2y * v2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def p1_value(e, l1, l2, elements, values):
     """P1 interpolant of vertex ``values`` at barycentric (λ1, λ2) of element e."""
     return ((1.0 - l1 - l2) * values[elements[e, 0]] + l1 * values[elements[e, 1]]

@@ -96,7 +96,7 @@ def build_grid(vertices: np.ndarray, elements: np.ndarray, cells_per_element: fl
     return grid, start, np.ascontiguousarray(elems[order].astype(np.int64))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def barycentric(x, y, e, origin, inv):
     """Barycentric coordinates (λ1, λ2) of (x, y) in element e (λ0 = 1 − λ1 − λ2)."""
     dx = x - origin[e, 0]
@@ -104,22 +104,24 @@ def barycentric(x, y, e, origin, inv):
     return inv[e, 0] * dx + inv[e, 1] * dy, inv[e, 2] * dx + inv[e, 3] * dy
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def in_element(x, y, e, origin, inv):
     """(inside, λ1, λ2): whether (x, y) lies in element e (False for e < 0), with the same
     test as :func:`locate`, whose answer it is when True.
 
-    Straight-line on purpose: the compiler inlines it and drops the array reference counting
-    that every call of a function with a loop or several exits costs (an atomic operation per
-    array argument, which serialises the memory reads around it). The hot path tries the
-    previous element with it and calls :func:`locate` only when the particle left it.
+    Straight-line and inlined by numba (``inline="always"``, like the other small helpers
+    that take arrays): a compiled call, or an array used in a branch of the caller, costs an
+    atomic reference-count update per array, which serialises the memory reads around it
+    and, with several threads, bounces the array header's cache line between the cores. The
+    hot path tries the previous element with it and calls :func:`locate` only when the
+    particle left it.
     """
     l1, l2 = barycentric(x, y, max(e, 0), origin, inv)
     ok = (e >= 0) & (1.0 - l1 - l2 >= -BARY_TOL) & (l1 >= -BARY_TOL) & (l2 >= -BARY_TOL)
     return ok, l1, l2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def grid_cell(x, y, grid):
     """Index of the background-grid cell containing (x, y), or -1 outside the grid box."""
     nx = int(grid[4])

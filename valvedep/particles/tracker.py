@@ -310,7 +310,7 @@ class Tracker:
         active = ps.status == st.ACTIVE
         if not active.any():
             return np.zeros(0, EVENT_DTYPE)
-        t_ref = float(ps.time[active].min())
+        t_ref = float(np.where(active, ps.time, np.inf).min())   # (no boolean gather)
         if dt is None:
             dt = t_end - t_ref
         if not dt > 0:
@@ -353,7 +353,7 @@ class Tracker:
                      self.inv, self.size, f.neighbors, f.elements, self.evel,
                      f.pressure, self.grid, self.gstart, self.gitems, self.wstart,
                      self.witems, self.wlow, self.wall_segments, self.wall_tags, self.wall_velocity,
-                     self.gaps, self.prm, work, m)
+                     self.gaps, tuple(self.prm.tolist()), work, m)
 
     def _pairs(self, ps: st.ParticleSet) -> int:
         """Broad phase (cell list) + narrow phase + resolution; returns accepted pairs."""
@@ -383,9 +383,10 @@ class Tracker:
                              self.ev_other)
 
     def _events(self, ps: st.ParticleSet) -> np.ndarray:
-        kind = self.ev_kind
-        iw = np.flatnonzero(kind == EV_WALL)
-        ip = np.flatnonzero(kind == EV_PAIR)
+        hit = np.flatnonzero(self.ev_kind)          # one pass over the set, then the few
+        kind = self.ev_kind[hit]
+        iw = hit[kind == EV_WALL]
+        ip = hit[kind == EV_PAIR]
         if len(ip):
             jp = self.ev_other[ip]
             keep = (ps.status[jp] == st.DEPOSITED) | (jp > ip)

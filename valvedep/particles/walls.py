@@ -107,7 +107,7 @@ def nearest_walls(px, py, cell, wall_start, wall_items, wall_low, segs, dmax):
     return s1, d1, t1, nx1, ny1, s2, d2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def walls_within(cell, wall_start, wall_low, dmax):
     """Whether any wall candidate of ``cell`` can lie within ``dmax`` (m); when False,
     :func:`nearest_walls` finds none (-1, inf, …). A straight-line test for the hot path,
@@ -117,7 +117,7 @@ def walls_within(cell, wall_start, wall_low, dmax):
     return (cell >= 0) & (k < wall_start[c + 1]) & (wall_low[k] <= dmax)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def segment_normal(s, segs):
     """Inward unit normal (into the fluid, i.e. to the left) of segment s."""
     tx = segs[s, 1, 0] - segs[s, 0, 0]
