@@ -346,3 +346,79 @@ def test_vertex_gaps_vs_numpy_channel():
     np.testing.assert_allclose(out[1:4], [3e-6, 12e-6, 3e-6], rtol=1e-9)
     # the corner (10, 3) of the solid: mean normal (−1, −1)/√2 -> hits the spool at y = 0
     np.testing.assert_allclose(out[4], 3e-6 * np.sqrt(2), rtol=1e-9)
+
+
+def _events_ref(tr, ps):
+    """The event records in plain NumPy, from the tracker's per-particle event slots."""
+    from valvedep.particles import state as st
+    from valvedep.particles.tracker import EV_PAIR, EV_WALL, EVENT_DTYPE
+    iw = np.flatnonzero(tr.ev_kind == EV_WALL)
+    ip = np.flatnonzero(tr.ev_kind == EV_PAIR)
+    jp = tr.ev_other[ip]
+    keep = (ps.status[jp] == st.DEPOSITED) | (jp > ip)
+    ip, jp = ip[keep], jp[keep]
+    ev = np.zeros(len(iw) + len(ip), EVENT_DTYPE)
+    w, p = ev[:len(iw)], ev[len(iw):]
+    s = tr.ev_other[iw]
+    a, b = tr.wall_segments[s, 0], tr.wall_segments[s, 1]
+    e = b - a
+    ll = (e * e).sum(axis=1)
+    t = np.clip(((ps.pos[iw] - a) * e).sum(axis=1) / ll, 0.0, 1.0)
+    c = a + t[:, None] * e
+    dvec = ps.pos[iw] - c
+    dist = np.hypot(dvec[:, 0], dvec[:, 1])
+    inward = np.column_stack([-e[:, 1], e[:, 0]]) / np.sqrt(ll)[:, None]
+    n = np.where((dist > 0)[:, None], dvec / np.where(dist > 0, dist, 1.0)[:, None], inward)
+    g = ps.vel[iw] - tr.wall_velocity[s]
+    w["kind"], w["i"], w["j"], w["time"] = EV_WALL, iw, -1, ps.time[iw]
+    w["x"], w["y"], w["nx"], w["ny"] = c[:, 0], c[:, 1], n[:, 0], n[:, 1]
+    w["vn"] = -(g[:, 0] * n[:, 0] + g[:, 1] * n[:, 1])
+    w["vt"] = -g[:, 0] * n[:, 1] + g[:, 1] * n[:, 0]
+    w["seg"], w["tag"] = s, tr.wall_tags[s]
+    w["s"] = tr.arc0[s] + t * np.sqrt(ll)
+    w["d_other"] = np.inf
+    dvec = ps.pos[ip] - ps.pos[jp]
+    dist = np.hypot(dvec[:, 0], dvec[:, 1])
+    n = dvec / np.where(dist > 0, dist, 1.0)[:, None]
+    n[dist == 0] = (1.0, 0.0)
+    dep = ps.status[jp] == st.DEPOSITED
+    g = ps.vel[ip] - np.where(dep[:, None], 0.0, ps.vel[jp])
+    c = ps.pos[jp] + 0.5 * ps.diameter[jp][:, None] * n
+    p["kind"], p["i"], p["j"], p["time"] = EV_PAIR, ip, jp, ps.time[ip]
+    p["x"], p["y"], p["nx"], p["ny"] = c[:, 0], c[:, 1], n[:, 0], n[:, 1]
+    p["vn"] = -(g[:, 0] * n[:, 0] + g[:, 1] * n[:, 1])
+    p["vt"] = -g[:, 0] * n[:, 1] + g[:, 1] * n[:, 0]
+    p["seg"], p["tag"] = -1, np.where(dep, ps.fate_tag[jp], -1)
+    p["s"], p["d_other"], p["dep"] = np.nan, ps.diameter[jp], dep
+    ev["angle"] = np.arctan2(np.abs(ev["vt"]), ev["vn"] + 0.0)
+    return ev[np.argsort(ev["time"], kind="stable")]
+
+
+def test_event_records_vs_numpy(rng):
+    """Wall, pair and deposit-hit events of a crowd in a rotating box (half the contacts
+    stick): every field of every record as the NumPy reference computes it."""
+    from valvedep.particles.collisions import REBOUND, STICK
+    from valvedep.particles.state import ParticleSet
+    from valvedep.particles.tracker import EV_PAIR, EV_WALL, Tracker, TrackerOptions
+    f = af.rotating_box(100e-6, 2e4, n=16, jitter=0.3)
+    tr = Tracker(f, TrackerOptions(gravity=(0.0, 0.0)), max_diameter=40e-6)
+    n = 300
+    ps = ParticleSet.create(rng.uniform(-80e-6, 80e-6, (n, 2)), rng.uniform(1e-6, 4e-6, n),
+                            1120.0)
+    seen = {EV_WALL: 0, EV_PAIR: 0, "dep": 0}
+
+    def adjudicate(ev, p):
+        ref = _events_ref(tr, p)
+        assert ev.dtype == ref.dtype and len(ev) == len(ref)
+        for name in ev.dtype.names:
+            if name == "angle":                 # libm atan2 against NumPy's: a few ulp
+                np.testing.assert_array_max_ulp(ev[name], ref[name], maxulp=2)
+            else:
+                np.testing.assert_array_equal(ev[name], ref[name], err_msg=name)
+        for k in (EV_WALL, EV_PAIR):
+            seen[k] += int((ev["kind"] == k).sum())
+        seen["dep"] += int(ev["dep"].sum())
+        return np.where(rng.random(len(ev)) < 0.5, STICK, REBOUND), 0.5, 1.0
+
+    tr.run(ps, 2e-4, 2e-6, adjudicate)
+    assert seen[EV_WALL] >= 10 and seen[EV_PAIR] >= 20 and seen["dep"] > 0, seen

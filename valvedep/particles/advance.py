@@ -451,3 +451,108 @@ def reset_snapshots(pos, vel, clock, snap_pos, snap_vel, snap_time, ev_kind, ev_
         snap_time[i] = clock[i]
         ev_kind[i] = EV_NONE
         ev_other[i] = -1
+
+
+@njit(cache=True)
+def count_events(ev_kind, ev_other, status):
+    """Number of events :func:`fill_events` records: every wall contact, and each contact
+    pair once (from its lower index, or from the moving particle when the partner is a
+    deposit)."""
+    count = 0
+    for i in range(ev_kind.shape[0]):
+        if ev_kind[i] == EV_WALL:
+            count += 1
+        elif ev_kind[i] == EV_PAIR:
+            j = ev_other[i]
+            if status[j] == st.DEPOSITED or j > i:
+                count += 1
+    return count
+
+
+@njit(cache=True)
+def fill_events(ev_kind, ev_other, pos, vel, clock, status, diam, fate_tag, segs, wvel,
+                seg_tags, arc0, out):
+    """Write the event records (``tracker.EVENT_DTYPE``) into ``out`` (length from
+    :func:`count_events`): the wall events in particle order, then the pair events."""
+    k = 0
+    for i in range(ev_kind.shape[0]):            # wall contacts
+        if ev_kind[i] != EV_WALL:
+            continue
+        s = ev_other[i]
+        ax = segs[s, 0, 0]
+        ay = segs[s, 0, 1]
+        ex = segs[s, 1, 0] - ax
+        ey = segs[s, 1, 1] - ay
+        ll = ex * ex + ey * ey
+        t = min(max(((pos[i, 0] - ax) * ex + (pos[i, 1] - ay) * ey) / ll, 0.0), 1.0)
+        cx = ax + t * ex
+        cy = ay + t * ey
+        dx = pos[i, 0] - cx
+        dy = pos[i, 1] - cy
+        dist = np.hypot(dx, dy)
+        if dist > 0.0:
+            nx = dx / dist
+            ny = dy / dist
+        else:                                    # centre on the wall: its inward normal
+            sl = np.sqrt(ll)
+            nx = -ey / sl
+            ny = ex / sl
+        gx = vel[i, 0] - wvel[s, 0]
+        gy = vel[i, 1] - wvel[s, 1]
+        r = out[k]
+        r.kind = EV_WALL
+        r.i = i
+        r.j = -1
+        r.time = clock[i]
+        r.x = cx
+        r.y = cy
+        r.nx = nx
+        r.ny = ny
+        r.vn = -(gx * nx + gy * ny)
+        r.vt = -gx * ny + gy * nx
+        r.angle = np.arctan2(abs(r.vt), r.vn + 0.0)          # +0.0: no −0 → π
+        r.seg = s
+        r.tag = seg_tags[s]
+        r.s = arc0[s] + t * np.sqrt(ll)
+        r.d_other = np.inf
+        r.dep = False
+        k += 1
+    for i in range(ev_kind.shape[0]):            # particle–particle contacts
+        if ev_kind[i] != EV_PAIR:
+            continue
+        j = ev_other[i]
+        dep = status[j] == st.DEPOSITED
+        if not (dep or j > i):
+            continue
+        dx = pos[i, 0] - pos[j, 0]
+        dy = pos[i, 1] - pos[j, 1]
+        dist = np.hypot(dx, dy)
+        nx = 1.0
+        ny = 0.0
+        if dist > 0.0:
+            nx = dx / dist
+            ny = dy / dist
+        gx = vel[i, 0]
+        gy = vel[i, 1]
+        if not dep:
+            gx -= vel[j, 0]
+            gy -= vel[j, 1]
+        rj = 0.5 * diam[j]
+        r = out[k]
+        r.kind = EV_PAIR
+        r.i = i
+        r.j = j
+        r.time = clock[i]
+        r.x = pos[j, 0] + rj * nx
+        r.y = pos[j, 1] + rj * ny
+        r.nx = nx
+        r.ny = ny
+        r.vn = -(gx * nx + gy * ny)
+        r.vt = -gx * ny + gy * nx
+        r.angle = np.arctan2(abs(r.vt), r.vn + 0.0)
+        r.seg = -1
+        r.tag = fate_tag[j] if dep else -1
+        r.s = np.nan
+        r.d_other = diam[j]
+        r.dep = dep
+        k += 1

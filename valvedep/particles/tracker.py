@@ -47,7 +47,8 @@ from ..constants import STANDARD_GRAVITY
 from ..errors import InputError, SolverError
 from ..fieldarrays import FieldArrays
 from . import state as st
-from .advance import EV_PAIR, EV_WALL, advance_step, reset_snapshots
+from .advance import (EV_PAIR, EV_WALL, advance_step, count_events, fill_events,
+                      reset_snapshots)
 from .collisions import (REBOUND, STICK, apply_outcomes_kernel, build_cells, gather_chords,
                          pair_candidates, participants, resolve_pairs)
 from .forces import (N_PARAMS, P_AXI, P_CA, P_CFL, P_GAP_CHECK, P_GAP_MIN, P_GX, P_GY, P_LIFT,
@@ -383,67 +384,10 @@ class Tracker:
                              self.ev_other)
 
     def _events(self, ps: st.ParticleSet) -> np.ndarray:
-        hit = np.flatnonzero(self.ev_kind)          # one pass over the set, then the few
-        kind = self.ev_kind[hit]
-        iw = hit[kind == EV_WALL]
-        ip = hit[kind == EV_PAIR]
-        if len(ip):
-            jp = self.ev_other[ip]
-            keep = (ps.status[jp] == st.DEPOSITED) | (jp > ip)
-            ip, jp = ip[keep], jp[keep]
-        else:
-            jp = ip
-        ev = np.zeros(len(iw) + len(ip), EVENT_DTYPE)
-        if len(iw):
-            w = ev[:len(iw)]
-            s = self.ev_other[iw]
-            a = self.wall_segments[s, 0]
-            b = self.wall_segments[s, 1]
-            e = b - a
-            ll = np.einsum("ij,ij->i", e, e)
-            t = np.clip(np.einsum("ij,ij->i", ps.pos[iw] - a, e) / ll, 0.0, 1.0)
-            c = a + t[:, None] * e
-            dvec = ps.pos[iw] - c
-            dist = np.hypot(dvec[:, 0], dvec[:, 1])
-            inward = np.column_stack([-e[:, 1], e[:, 0]]) / np.sqrt(ll)[:, None]
-            safe = np.where(dist > 0, dist, 1.0)[:, None]
-            n = np.where((dist > 0)[:, None], dvec / safe, inward)
-            g = ps.vel[iw] - self.wall_velocity[s]
-            w["kind"] = EV_WALL
-            w["i"] = iw
-            w["j"] = -1
-            w["time"] = ps.time[iw]
-            w["x"], w["y"] = c[:, 0], c[:, 1]
-            w["nx"], w["ny"] = n[:, 0], n[:, 1]
-            w["vn"] = -(g[:, 0] * n[:, 0] + g[:, 1] * n[:, 1])
-            w["vt"] = -g[:, 0] * n[:, 1] + g[:, 1] * n[:, 0]
-            w["seg"] = s
-            w["tag"] = self.wall_tags[s]
-            w["s"] = self.arc0[s] + t * np.sqrt(ll)
-            w["d_other"] = np.inf
-        if len(ip):
-            p = ev[len(iw):]
-            dvec = ps.pos[ip] - ps.pos[jp]
-            dist = np.hypot(dvec[:, 0], dvec[:, 1])
-            n = dvec / np.where(dist > 0, dist, 1.0)[:, None]
-            n[dist == 0] = (1.0, 0.0)
-            dep = ps.status[jp] == st.DEPOSITED
-            vj = np.where(dep[:, None], 0.0, ps.vel[jp])
-            g = ps.vel[ip] - vj
-            c = ps.pos[jp] + 0.5 * ps.diameter[jp][:, None] * n
-            p["kind"] = EV_PAIR
-            p["i"], p["j"] = ip, jp
-            p["time"] = ps.time[ip]
-            p["x"], p["y"] = c[:, 0], c[:, 1]
-            p["nx"], p["ny"] = n[:, 0], n[:, 1]
-            p["vn"] = -(g[:, 0] * n[:, 0] + g[:, 1] * n[:, 1])
-            p["vt"] = -g[:, 0] * n[:, 1] + g[:, 1] * n[:, 0]
-            p["seg"] = -1
-            p["tag"] = np.where(dep, ps.fate_tag[jp], -1)
-            p["s"] = np.nan
-            p["d_other"] = ps.diameter[jp]
-            p["dep"] = dep
-        ev["angle"] = np.arctan2(np.abs(ev["vt"]), ev["vn"] + 0.0)  # +0.0: no -0 → π
+        ev = np.empty(count_events(self.ev_kind, self.ev_other, ps.status), EVENT_DTYPE)
+        fill_events(self.ev_kind, self.ev_other, ps.pos, ps.vel, ps.time, ps.status,
+                    ps.diameter, ps.fate_tag, self.wall_segments, self.wall_velocity,
+                    self.wall_tags, self.arc0, ev)
         return ev[np.argsort(ev["time"], kind="stable")]
 
     # ------------------------------------------------------------------ outcomes
