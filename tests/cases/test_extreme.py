@@ -81,7 +81,6 @@ def test_impacts_exactly_at_the_sticking_and_yield_velocities():
     assert at_vy["mode"] == "elastic" and at_vy["outcome"] == "adhere"   # V_y < V_s: sticks
 
 
-@pytest.mark.slow
 def test_35_MPa_either_converges_or_names_the_reynolds_number():
     """Δp = 35 MPa over a 0.3 mm land (Re_gap ≈ 750): Newton with continuation converges, or
     fails with a SolverError naming the Reynolds number it reached."""

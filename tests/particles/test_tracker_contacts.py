@@ -323,3 +323,44 @@ def test_reorder_permutes_every_array_and_remaps_partners(rng):
     assert ps.partner[new3] == new7
     assert sum(ps.counts().values()) == n
     assert len(tr.advance(ps, 2e-7, 1e-7)) >= 0 and np.all(np.isfinite(ps.pos))
+
+
+@pytest.mark.skipif(__import__("numba").config.NUMBA_NUM_THREADS < 2,
+                    reason="needs two threads")
+def test_one_and_two_threads_give_bit_identical_results():
+    """A crowded clearance (thousands of wall and pair contacts, a third of them sticking):
+    the final state of every particle and the events are the same bits with 1 and 2 numba
+    threads (parallel loops over independent particles; reductions are min/max/counts)."""
+    import numba
+    f = af.contraction_clearance(length=360e-6, chamber=72e-6, gap=9e-6,
+                                 land=(90e-6, 270e-6, 30e-6), flow_rate=7.5 * 9e-6, nx=200,
+                                 ny=8)
+
+    def run(threads):
+        numba.set_num_threads(threads)
+        rng = np.random.default_rng(11)
+        n = 3000
+        x = rng.uniform(2e-6, 340e-6, n)
+        h = af.contraction_height(x, 360e-6, 72e-6, 9e-6, (90e-6, 270e-6, 30e-6))
+        d = rng.uniform(0.5e-6, 2.5e-6, n)
+        y = 0.6 * d + rng.random(n) * np.maximum(h - 1.2 * d, 0.0)
+        ps = ParticleSet.create(np.column_stack([x, y]), d, RHO_P)
+        tr = Tracker(f, TrackerOptions(), max_diameter=10e-6)
+        log = []
+
+        def adjudicate(ev, p):
+            log.append(ev.copy())
+            return np.where(np.arange(len(ev)) % 3 == 0, STICK, REBOUND), 0.5, 1.0
+
+        tr.run(ps, 1.5e-5, 5e-7, adjudicate)
+        return ps, np.concatenate(log)
+
+    try:
+        a, ea = run(1)
+        b, eb = run(2)
+    finally:
+        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    assert len(ea) > 1000 and (ea["kind"] == EV_WALL).any() and (ea["kind"] == EV_PAIR).any()
+    assert ea.tobytes() == eb.tobytes()
+    for name in a.__dataclass_fields__:
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)

@@ -242,8 +242,9 @@ def advance_block(k0, k1, order, t_end, pos, vel, diam, rho, status, reason, ele
                     if vn < 0.0:
                         vx -= vn * nx
                         vy -= vn * ny
-            speed = max(np.sqrt(vx * vx + vy * vy), np.sqrt(ux * ux + uy * uy),
-                        np.sqrt(w0x * w0x + w0y * w0y))
+            # one square root: sqrt is monotonic and correctly rounded, so this equals the
+            # largest of the three speeds exactly
+            speed = np.sqrt(max(vx * vx + vy * vy, ux * ux + uy * uy, w0x * w0x + w0y * w0y))
             h = t_end - t
             full = True
             if speed * h > cfl * size[e]:
