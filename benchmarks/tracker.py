@@ -207,7 +207,7 @@ def bench_broad_phase(tr, ps, dt, reps=5):
         gather_chords(ps.pos, ps.time, ps.diameter, ps.status, snap_pos, snap_t, start,
                       items, nb, sdat, sbox)
         pair_candidates(ps.vel, ps.vel, snap_t, ps.time, lo[0], lo[1], cell, rows, nb, start,
-                        items, sdat, sbox, bt, bj, 1e-6)
+                        items, sdat, sbox, ps.ghost, bt, bj, 1e-6)
     once()
     t0 = time.perf_counter()
     for _ in range(reps):

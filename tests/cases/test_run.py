@@ -144,3 +144,16 @@ def test_zero_flow_is_pure_settling_onto_upward_facing_walls(tmp_path):
         y_dep = f["particles/fate_pos"][:][status == st.DEPOSITED][:, 1]
     floors = {0.0, 40e-6}            # chamber floor and the land top under the gap
     assert all(min(abs(y - f) for f in floors) < 1e-9 for y in y_dep)
+
+
+def test_parcel_contacts_are_thinned_to_real_collisions():
+    """Pair contacts forced on: parcels that touch in the section mostly pass through each
+    other (their real particles miss out of the plane); the passes are counted, kept out of
+    the event log, and the mass balance still closes to the particle."""
+    s = run_case(tiny(physics={"particle_contacts": True}, numerics={"particles": 400}),
+                 write=False)
+    c = s["contacts"]
+    assert c["passed"] > 0 and c["contacts"] > 0
+    parts = sum(s[f"{k}_mass_kg"] for k in ("deposited", "escaped", "blocked", "active"))
+    assert parts == pytest.approx(s["injected_mass_kg"], rel=1e-12)
+    assert s["error"] == 0

@@ -223,6 +223,41 @@ def test_pair_contact_head_on_time_and_velocities():
     assert len(tr.advance(ps, ev["time"][0] + 2e-6, dt=1e-6)) == 0   # they separate
 
 
+def test_pass_lets_a_pair_go_through_each_other_unchanged_then_meet_again():
+    """PASS: the two parcels go on as if the other were not there (bit for bit the path
+    with pair contacts off), are not reported again while they overlap, are unlinked once
+    apart, and a later meeting (here with a third particle) is detected as usual."""
+    from valvedep.particles.tracker import PASS
+    f = quiet_box(mu=1e-6)
+    opts = TrackerOptions(gravity=(0.0, 0.0), schiller_naumann=False, wall_drag=False)
+    start = [[-10e-6, 1e-6], [10e-6, 1e-6], [30e-6, 1e-6]]
+    vel = [[0.4, 0.0], [-0.2, 0.0], [0.0, 0.0]]
+    d = [2e-6, 3e-6, 3e-6]
+    tr = Tracker(f, opts, max_diameter=4e-6)
+    ps = ParticleSet.create(start, d, RHO_P, vel=vel)
+    ev = tr.advance(ps, 1e-3, dt=1e-6)
+    assert len(ev) == 1 and {ev["i"][0], ev["j"][0]} == {0, 1}
+    tr.apply_outcomes(ps, ev, PASS)
+    assert ps.ghost[0] == 1 and ps.ghost[1] == 0
+    t1 = float(ev["time"][0]) + 60e-6                  # through and apart (0.6 µm/µs closing)
+    assert len(tr.advance(ps, t1, dt=1e-6)) == 0
+    assert ps.pos[0, 0] > ps.pos[1, 0] + 0.5 * (d[0] + d[1])     # they have crossed
+    free = Tracker(f, TrackerOptions(gravity=(0.0, 0.0), schiller_naumann=False,
+                                     wall_drag=False, pair_contacts=False), max_diameter=4e-6)
+    ref = ParticleSet.create(start, d, RHO_P, vel=vel)
+    assert len(free.advance(ref, t1, dt=1e-6)) == 0
+    np.testing.assert_array_equal(ps.pos, ref.pos)
+    np.testing.assert_array_equal(ps.vel, ref.vel)
+    tr.advance(ps, t1 + 1e-6, dt=1e-6)                 # a step that starts apart: unlinked
+    assert ps.ghost[0] == -1 and ps.ghost[1] == -1
+    ev = tr.advance(ps, 1e-3, dt=1e-6)                 # particle 0 catches up with 2
+    assert len(ev) == 1 and {ev["i"][0], ev["j"][0]} == {0, 2}
+    with pytest.raises(InputError, match="PASS"):
+        wall = ev.copy()
+        wall["kind"] = EV_WALL
+        tr.apply_outcomes(ps, wall, PASS)
+
+
 @settings(max_examples=25, deadline=None)
 @given(seed=hs.integers(0, 2 ** 32 - 1), n=hs.integers(2, 40),
        stick=hs.floats(0.0, 1.0))

@@ -317,8 +317,9 @@ def test_participants_vs_numpy(rng):
     diam = rng.uniform(1e-6, 5e-6, n)
     mask = np.zeros(n, np.bool_)
     mid = np.zeros((n, 2))
+    ghost = np.full(n, -1, np.int64)
     count, chord, dmax, lx, ly, hy = co.participants(pos, snap, clock, snap_t, status, diam,
-                                                      mask, mid, np.zeros((7, 6)))
+                                                      ghost, mask, mid, np.zeros((7, 6)))
     dep = status == st.DEPOSITED
     ref = ((status == st.ACTIVE) & (clock > snap_t)) | dep
     mref = np.where(dep[:, None], pos, 0.5 * (snap + pos))

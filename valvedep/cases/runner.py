@@ -276,6 +276,7 @@ def run_case(case: Case, out_dir=None, particles: int | None = None, seed: int |
 def _run_once(case: Case, gap: float, progress: Progress, timings: dict, use_cache: bool,
               epoch: int, ckpt=None, resume: bool = False) -> dict:
     from ..coupling.adjudicate import ContactModel
+    from ..coupling.encounters import PairAcceptance
     from ..coupling.deposition import DepositionMap
     from ..coupling.injection import (inlet_profile, sample_inlet_positions,
                                       sample_suspension_positions)
@@ -369,6 +370,9 @@ def _run_once(case: Case, gap: float, progress: Progress, timings: dict, use_cac
     wall_materials = tuple(ph.wall_material for _ in fa.tag_names)
     model = ContactModel(materials, wall_materials, viscosity=fluid.mu, calibration=ph.calibration,
                          wet=ph.wet_collisions, friction=ph.friction)
+    # parcel-parcel contacts in the section are thinned to real collisions out of the plane
+    acceptance = (PairAcceptance(domain.axisymmetric, domain.width, case.numerics.seed)
+                  if options.pair_contacts else None)
     timings["injection"] = timings.get("injection", 0.0) + time.perf_counter() - t0
 
     t0 = time.perf_counter()
@@ -394,7 +398,7 @@ def _run_once(case: Case, gap: float, progress: Progress, timings: dict, use_cac
                        progress=lambda f, ps: progress.fraction("tracking", f),
                        sampler=sampler if two_way else None,
                        checkpoint=ckpt.callback(epoch, it) if ckpt else None,
-                       restore=restore)
+                       restore=restore, acceptance=acceptance)
         progress.close()
         if not two_way:
             break
@@ -480,7 +484,8 @@ def _run_once(case: Case, gap: float, progress: Progress, timings: dict, use_cac
                         parcels.material[pick], parcels.number[pick], np.zeros(len(pick)))
         traj_model = ContactModel(materials, wall_materials, viscosity=fluid.mu,
                                   calibration=ph.calibration, wet=ph.wet_collisions, friction=ph.friction)
-        traj = (trajectories(tracker, traj_model, sub, t_end, n_frames=1000), parcels.diameter[pick])
+        traj = (trajectories(tracker, traj_model, sub, t_end, n_frames=1000,
+                             acceptance=acceptance), parcels.diameter[pick])
     return {"summary": summary, "flow": flow, "domain": domain, "fa": fa, "result": result,
             "map": dmap, "thickness": thickness, "risk": risk, "regime": reg, "gap": gap,
             "trajectories": traj, "materials": materials}

@@ -75,7 +75,7 @@ class ContactModel:
     wet_st_min: float = 10.0
     metal_restitution: float = 0.9
     stats: dict = field(default_factory=lambda: {"contacts": 0, "stick": 0, "rebound": 0,
-                                                 "wet_changed_to_stick": 0})
+                                                 "wet_changed_to_stick": 0, "passed": 0})
     last: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self):

@@ -9,6 +9,11 @@ and the tracker applies, until the window is done.
 Weights. Parcel k stands for ``weight[k]`` real particles. When two parcels agglomerate the
 survivor's weight becomes (w_i m_i + w_j m_j) / m_merged, which conserves the real mass (the
 tracker conserves the parcels' mass and momentum).
+
+Parcel–parcel contacts. With an ``acceptance`` (:class:`~valvedep.coupling.encounters.
+PairAcceptance`), a contact of two parcels in the section is adjudicated only if it is a real
+collision out of the plane too; the others are ``PASS``, counted in ``stats["passed"]`` and
+left out of the event log.
 """
 
 from __future__ import annotations
@@ -18,7 +23,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from ..particles import state as st
-from ..particles.tracker import EV_PAIR, EV_WALL, STICK
+from ..particles.tracker import EV_PAIR, EV_WALL, PASS, STICK
 
 EVENT_LOG_DTYPE = np.dtype([("time", "f8"), ("kind", "i1"), ("i", "i8"), ("j", "i8"),
                             ("x", "f8"), ("y", "f8"), ("tag", "i4"), ("s", "f8"),
@@ -65,14 +70,16 @@ class TrackResult:
 
 
 def track(tracker, model, injection: Injection, t_end: float, dt: float, n_windows: int,
-          progress=None, sampler=None, checkpoint=None, restore: dict | None = None) -> TrackResult:
+          progress=None, sampler=None, checkpoint=None, restore: dict | None = None,
+          acceptance=None) -> TrackResult:
     """Run the coupled loop to ``t_end`` in ``n_windows`` equal windows.
 
     Parcels join at the start of the window their birth falls in. ``progress(fraction, ps)``
     and ``sampler(ps, weight, window_duration)`` (e.g. the two-way drag estimate) are called
     after every window; so is ``checkpoint(state)`` with the complete loop state (a dict of
     arrays, see :func:`loop_state`), and ``restore`` (such a state) resumes the loop after the
-    window it was taken at, with results identical to an uninterrupted run.
+    window it was taken at, with results identical to an uninterrupted run. ``acceptance``
+    thins parcel–parcel contacts to real collisions (module docstring).
     """
     edges = np.linspace(0.0, t_end, n_windows + 1)
     ps = st.ParticleSet.create(np.zeros((0, 2)), diameter=np.zeros(0) + 1.0, density=1.0)
@@ -109,11 +116,13 @@ def track(tracker, model, injection: Injection, t_end: float, dt: float, n_windo
             events = tracker.advance(ps, t1, dt)
             if len(events) == 0:
                 break
-            outcome, e_n, e_t = model(events, ps)
+            outcome, e_n, e_t, last = decide(model, acceptance, events, ps, weight)
             mass_before = ps.mass.copy()
             tracker.apply_outcomes(ps, events, outcome, e_n, e_t)
             _book(events, outcome, ps, weight, mass_before, dep_s, dep_tag)
-            log.append(_log_rows(events, outcome, e_n, ps, model))
+            real = outcome != PASS               # passes are counted, not logged
+            log.append(_log_rows(events[real], outcome[real], e_n[real], ps,
+                                 None if last is None else {k: v[real] for k, v in last.items()}))
         if sampler is not None:
             sampler(ps, weight, t1 - edges[w])
         if checkpoint is not None and w < n_windows - 1:
@@ -133,6 +142,29 @@ def loop_state(window, ps, weight, dep_s, dep_tag, injected, log, model) -> dict
                  events=np.concatenate(log) if log else np.zeros(0, EVENT_LOG_DTYPE),
                  stats=dict(getattr(model, "stats", {})))
     return state
+
+
+def decide(model, acceptance, events, ps, weight):
+    """(outcome, e_n, e_t, last) for every event: the contacts ``acceptance`` rejects are
+    PASS (e_n = e_t = 1, nothing changes), the others go to ``model``; ``last`` holds the
+    model's per-event diagnostics (condition, mode) for all events (0 for a PASS)."""
+    if acceptance is None:
+        outcome, e_n, e_t = model(events, ps)
+        return outcome, e_n, e_t, getattr(model, "last", None)
+    real = acceptance(events, ps, weight)
+    m = len(events)
+    outcome = np.full(m, PASS, np.int64)
+    e_n, e_t = np.ones(m), np.ones(m)
+    last = {"condition": np.zeros(m, np.int64), "mode": np.zeros(m, np.int64)}
+    if real.any():
+        outcome[real], e_n[real], e_t[real] = model(events[real], ps)
+        sub = getattr(model, "last", None)
+        if sub is not None:
+            for key in last:
+                last[key][real] = sub[key]
+    if hasattr(model, "stats"):
+        model.stats["passed"] = model.stats.get("passed", 0) + int(m - real.sum())
+    return outcome, e_n, e_t, last
 
 
 def _book(events, outcome, ps, weight, mass_before, dep_s, dep_tag) -> None:
@@ -156,20 +188,20 @@ def _book(events, outcome, ps, weight, mass_before, dep_s, dep_tag) -> None:
                 weight[gone] = 0.0
 
 
-def _log_rows(events, outcome, e_n, ps, model) -> np.ndarray:
+def _log_rows(events, outcome, e_n, ps, last) -> np.ndarray:
     rows = np.zeros(len(events), EVENT_LOG_DTYPE)
     for name in ("time", "kind", "i", "j", "x", "y", "tag", "s", "vn", "vt", "angle"):
         rows[name] = events[name]
     rows["d"] = ps.diameter[events["i"]]
     rows["outcome"] = outcome
     rows["e_n"] = e_n
-    last = getattr(model, "last", None)
     if last is not None:
         rows["condition"], rows["mode"] = last["condition"], last["mode"]
     return rows
 
 
-def trajectories(tracker, model, injection: Injection, t_end: float, n_frames: int = 200):
+def trajectories(tracker, model, injection: Injection, t_end: float, n_frames: int = 200,
+                 acceptance=None):
     """Paths of a few parcels (for figures): positions (n_frames + 1, n, 2), NaN once gone.
 
     The same coupled dynamics as :func:`track` (contacts adjudicated by ``model``), sampled at
@@ -186,7 +218,7 @@ def trajectories(tracker, model, injection: Injection, t_end: float, n_frames: i
             events = tracker.advance(ps, t1, None)
             if len(events) == 0:
                 break
-            outcome, e_n, e_t = model(events, ps)
+            outcome, e_n, e_t, _ = decide(model, acceptance, events, ps, injection.weight)
             tracker.apply_outcomes(ps, events, outcome, e_n, e_t)
         alive = ps.status == st.ACTIVE
         out[k, alive] = ps.pos[alive]

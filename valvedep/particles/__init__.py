@@ -14,7 +14,8 @@ _LAZY = {
     "BLOCKED": "state", "ESCAPED": "state", "ERROR": "state", "STATUS_NAMES": "state",
     "REASON_NAMES": "state",
     "Tracker": "tracker", "TrackerOptions": "tracker", "EVENT_DTYPE": "tracker",
-    "REBOUND": "tracker", "STICK": "tracker", "EV_WALL": "tracker", "EV_PAIR": "tracker",
+    "REBOUND": "tracker", "STICK": "tracker", "PASS": "tracker", "EV_WALL": "tracker",
+    "EV_PAIR": "tracker",
 }
 
 __all__ = sorted(_LAZY)

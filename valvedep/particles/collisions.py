@@ -41,6 +41,9 @@ Outcome operators (applied by the coupling layer's adjudication through
   and the centre of mass; the other becomes AGGLOMERATED with ``partner`` = survivor
 * stick, pair, partner deposited: the particle is DEPOSITED on the deposit (the deposit grows;
   the wall takes the momentum)
+* pass, pair: both particles go back to the state the step had taken them to (as if the
+  contact had not been found), record the other in ``ghost``, and the pair search skips
+  the pair until, at the start of a later step, they no longer overlap
 """
 
 from __future__ import annotations
@@ -52,9 +55,14 @@ from . import state as st
 from .advance import EV_PAIR, EV_WALL
 from .walls import segment_closest, segment_normal
 
-#: Outcome codes handed back by an adjudicator, one per event.
+#: Outcome codes handed back by an adjudicator, one per event. ``PASS`` (pair events only):
+#: the two go on unchanged and ignore each other until they are apart — for parcels that
+#: overlap in the section but whose real particles do not meet out of its plane.
 REBOUND = 0
 STICK = 1
+PASS = 2
+#: Relative margin over R_i + R_j beyond which a passing pair counts as apart again.
+GHOST_CLEAR = 1e-6
 
 
 @njit(cache=True, inline="always")
@@ -126,7 +134,7 @@ def cell_hash(ix, iy, rows, nbuckets):
 
 
 @njit(cache=True, parallel=True)
-def participants(pos, snap_pos, clock, snap_time, status, diam, mask, mid, partial):
+def participants(pos, snap_pos, clock, snap_time, status, diam, ghost, mask, mid, partial):
     """The particles taking part in the pair search, in one pass: ACTIVE ones that moved in
     this call (``clock > snap_time``) and DEPOSITED targets.
 
@@ -135,6 +143,11 @@ def participants(pos, snap_pos, clock, snap_time, status, diam, mask, mid, parti
     diameter (m) and the box of the participants' midpoints (m). ``partial`` (nchunks, 6) is
     scratch for the per-chunk reductions (parallel over chunks; counts, minima and maxima do
     not depend on the order of reduction).
+
+    Also ends every ``ghost`` link (a pass-through, see ``PASS``) whose two particles are
+    apart by more than (R_i + R_j)(1 + GHOST_CLEAR) at the start of this call's chords (a
+    pair passed at the touching instant stays linked), or whose partner is neither ACTIVE
+    nor DEPOSITED any more.
     """
     n = pos.shape[0]
     nchunks = partial.shape[0]
@@ -147,6 +160,14 @@ def participants(pos, snap_pos, clock, snap_time, status, diam, mask, mid, parti
         lo_y = np.inf
         hi_y = -np.inf
         for i in range(c * size, min(n, (c + 1) * size)):
+            g = ghost[i]
+            if g >= 0:
+                gx = snap_pos[i, 0] - snap_pos[g, 0]
+                gy = snap_pos[i, 1] - snap_pos[g, 1]
+                rr = 0.5 * (diam[i] + diam[g]) * (1.0 + GHOST_CLEAR)
+                if (not (status[g] == st.ACTIVE or status[g] == st.DEPOSITED)
+                        or gx * gx + gy * gy > rr * rr):
+                    ghost[i] = -1
             dep = status[i] == st.DEPOSITED
             m = (status[i] == st.ACTIVE and clock[i] > snap_time[i]) or dep
             mask[i] = m
@@ -265,7 +286,7 @@ def gather_chords(pos, clock, diam, status, snap_pos, snap_time, cell_start, cel
 
 @njit(cache=True, parallel=True)
 def pair_candidates(vel, snap_vel, snap_time, clock, lo_x, lo_y, cell, rows, nbuckets,
-                    cell_start, cell_items, sdat, sbox, best_t, best_j, vmin):
+                    cell_start, cell_items, sdat, sbox, ghost, best_t, best_j, vmin):
     """Earliest contact candidate of every moving ACTIVE particle (prange over the sorted
     participants; see :func:`gather_chords`).
 
@@ -277,6 +298,10 @@ def pair_candidates(vel, snap_vel, snap_time, clock, lo_x, lo_y, cell, rows, nbu
     Candidates whose bounding circles (``sbox``) are apart cannot touch during the step and
     are skipped before the exact narrow phase (most of the 3 × 3 cells' content: the cells are
     sized by the largest particle and the longest chord, a typical pair reaches much less).
+    Pairs linked by ``ghost`` (passing through each other) are skipped, and so are pairs that
+    already overlap at the start while either particle is passing through another: a cluster
+    of parcels passing through each other would otherwise report its overlaps forever (one
+    ``ghost`` slot per particle cannot hold every link of a cluster).
     """
     m = cell_start[nbuckets]
     for k in prange(m):
@@ -349,6 +374,10 @@ def pair_candidates(vel, snap_vel, snap_time, clock, lo_x, lo_y, cell, rows, nbu
                         continue
                     tc = ta + tau
                     j = cell_items[q]
+                    if ghost[i] == j or ghost[j] == i:
+                        continue                       # passing through each other
+                    if tau == 0.0 and (ghost[i] >= 0 or ghost[j] >= 0):
+                        continue                       # an overlap inside a pass-through
                     if tc > bt or (tc == bt and j > bj):
                         continue
                     bx, by = _vel_at(i, tc, snap_vel, snap_time, vel, clock)
@@ -369,9 +398,13 @@ def pair_candidates(vel, snap_vel, snap_time, clock, lo_x, lo_y, cell, rows, nbu
 
 @njit(cache=True)
 def resolve_pairs(pos, vel, clock, status, snap_pos, snap_vel, snap_time, best_t, best_j,
-                  ev_kind, ev_other):
+                  ev_kind, ev_other, end_pos, end_vel, end_time):
     """Accept mutual earliest candidates (or hits on deposits), rewind both particles to the
-    contact time and record EV_PAIR events. Returns the number of accepted pairs."""
+    contact time and record EV_PAIR events. Returns the number of accepted pairs.
+
+    The state each rewound particle had (at the end of its step) is kept in ``end_pos``,
+    ``end_vel``, ``end_time``: a ``PASS`` outcome puts it back, as if the contact had not
+    been found."""
     n = pos.shape[0]
     count = 0
     for i in range(n):
@@ -391,6 +424,11 @@ def resolve_pairs(pos, vel, clock, status, snap_pos, snap_vel, snap_time, best_t
             if t1 > t0:
                 f = (tc - t0) / (t1 - t0)
             xk, yk = chord_at(k, tc, snap_pos, snap_time, pos, clock)
+            end_pos[k, 0] = pos[k, 0]
+            end_pos[k, 1] = pos[k, 1]
+            end_vel[k, 0] = vel[k, 0]
+            end_vel[k, 1] = vel[k, 1]
+            end_time[k] = clock[k]
             vel[k, 0] = snap_vel[k, 0] + f * (vel[k, 0] - snap_vel[k, 0])
             vel[k, 1] = snap_vel[k, 1] + f * (vel[k, 1] - snap_vel[k, 1])
             pos[k, 0] = xk
@@ -455,7 +493,7 @@ def merge_pair(x1, y1, v1x, v1y, d1, m1, x2, y2, v2x, v2y, d2, m2):
 @njit(cache=True)
 def apply_outcomes_kernel(kind, pi, pj, seg, cx, cy, nx, ny, outcome, e_n, e_t, pos, vel,
                           diam, rho, status, clock, fate_time, fate_pos, fate_tag, partner,
-                          wall_velocity, seg_tags):
+                          ghost, end_pos, end_vel, end_time, wall_velocity, seg_tags):
     """Apply one outcome per event (serially, in event order); see the module docstring."""
     for k in range(kind.shape[0]):
         i = pi[k]
@@ -482,7 +520,19 @@ def apply_outcomes_kernel(kind, pi, pj, seg, cx, cy, nx, ny, outcome, e_n, e_t, 
             dep = status[j] == st.DEPOSITED
             if status[j] != st.ACTIVE and not dep:
                 continue
-            if outcome[k] == STICK:
+            if outcome[k] == PASS:              # back to where the step took them
+                for q in (i, j):
+                    if q == j and dep:
+                        continue
+                    pos[q, 0] = end_pos[q, 0]
+                    pos[q, 1] = end_pos[q, 1]
+                    vel[q, 0] = end_vel[q, 0]
+                    vel[q, 1] = end_vel[q, 1]
+                    clock[q] = end_time[q]
+                ghost[i] = j
+                if not dep:
+                    ghost[j] = i
+            elif outcome[k] == STICK:
                 if dep:
                     status[i] = st.DEPOSITED
                     vel[i, 0] = 0.0

@@ -89,8 +89,12 @@ class ParticleSet:
     partner : (n,) int64
         Survivor index for AGGLOMERATED particles, the deposited partner for particles that
         stuck on a deposit, -1 otherwise.
+    ghost : (n,) int64
+        The particle this one is passing through (a contact adjudicated ``PASS``: the two
+        parcels overlap in the section but do not meet out of its plane), -1 otherwise. The
+        pair search ignores the pair until the two are apart again at the start of a step.
 
-    State is 114 bytes per particle (see :meth:`nbytes_per_particle`).
+    State is 122 bytes per particle (see :meth:`nbytes_per_particle`).
     """
 
     pos: np.ndarray
@@ -107,6 +111,7 @@ class ParticleSet:
     fate_pos: np.ndarray
     fate_tag: np.ndarray
     partner: np.ndarray
+    ghost: np.ndarray
 
     @classmethod
     def create(cls, pos, diameter, density, vel=None, material=0, time=0.0) -> "ParticleSet":
@@ -139,7 +144,8 @@ class ParticleSet:
                    status=np.full(n, ACTIVE, np.int8), reason=np.zeros(n, np.int8),
                    elem=np.full(n, -1, np.int64), time=t, birth=t.copy(),
                    fate_time=np.full(n, np.nan), fate_pos=np.full((n, 2), np.nan),
-                   fate_tag=np.full(n, NO_TAG, np.int32), partner=np.full(n, -1, np.int64))
+                   fate_tag=np.full(n, NO_TAG, np.int32), partner=np.full(n, -1, np.int64),
+                   ghost=np.full(n, -1, np.int64))
 
     def __len__(self) -> int:
         return len(self.pos)
@@ -158,8 +164,8 @@ class ParticleSet:
         """Reorder every array in place by the permutation ``order`` (new k = old order[k]).
 
         The tracker runs faster when particles that are close in the mesh are close in
-        memory (:meth:`valvedep.particles.tracker.Tracker.reorder`). ``partner`` indices are
-        remapped; indices held *outside* the set (earlier events, external arrays) are not.
+        memory (:meth:`valvedep.particles.tracker.Tracker.reorder`). ``partner`` and ``ghost``
+        indices are remapped; indices held *outside* the set (earlier events, external arrays) are not.
         """
         order = np.asarray(order, dtype=np.int64)
         inverse = np.empty_like(order)
@@ -167,8 +173,9 @@ class ParticleSet:
         for name in self.__dataclass_fields__:
             arr = getattr(self, name)
             arr[...] = arr[order]
-        ok = self.partner >= 0
-        self.partner[ok] = inverse[self.partner[ok]]
+        for links in (self.partner, self.ghost):
+            ok = links >= 0
+            links[ok] = inverse[links[ok]]
 
     def nbytes_per_particle(self) -> float:
         """Bytes of state per particle (all arrays of this set)."""

@@ -17,7 +17,8 @@ or, equivalently, ``tracker.run(ps, t_end, dt, my_adjudicator)``.
 
 The tracker only *detects and reports* contacts; whether a contact sticks or rebounds is the
 coupling layer's decision (the adhesion criterion), handed back as one outcome code per event
-(``collisions.REBOUND`` or ``collisions.STICK``) with the restitution coefficients to use.
+(``collisions.REBOUND`` or ``collisions.STICK``, or ``collisions.PASS`` for a pair that does
+not really meet) with the restitution coefficients to use.
 
 Event record (``EVENT_DTYPE``, one row per contact, sorted by time)
 -------------------------------------------------------------------
@@ -49,8 +50,8 @@ from ..fieldarrays import FieldArrays
 from . import state as st
 from .advance import (EV_PAIR, EV_WALL, advance_step, count_events, fill_events,
                       reset_snapshots)
-from .collisions import (REBOUND, STICK, apply_outcomes_kernel, build_cells, gather_chords,
-                         pair_candidates, participants, resolve_pairs)
+from .collisions import (PASS, REBOUND, STICK, apply_outcomes_kernel, build_cells,
+                         gather_chords, pair_candidates, participants, resolve_pairs)
 from .forces import (N_PARAMS, P_AXI, P_CA, P_CFL, P_GAP_CHECK, P_GAP_MIN, P_GX, P_GY, P_LIFT,
                      P_MAX_SUB, P_MU, P_ORDER, P_PAIRS, P_PG, P_RHO_F, P_SN, P_WALL,
                      P_V_SLIDE, P_WALL_EPS, P_WALL_RANGE)
@@ -63,7 +64,7 @@ EVENT_DTYPE = np.dtype([("kind", "i1"), ("i", "i8"), ("j", "i8"), ("time", "f8")
                         ("vt", "f8"), ("angle", "f8"), ("seg", "i8"), ("tag", "i4"),
                         ("s", "f8"), ("d_other", "f8"), ("dep", "?")])
 
-__all__ = ["TrackerOptions", "Tracker", "EVENT_DTYPE", "REBOUND", "STICK", "EV_WALL",
+__all__ = ["TrackerOptions", "Tracker", "EVENT_DTYPE", "REBOUND", "STICK", "PASS", "EV_WALL",
            "EV_PAIR", "merge_walls"]
 
 
@@ -276,13 +277,16 @@ class Tracker:
         self.sdat = np.zeros((n, 8))
         self.sbox = np.zeros((n, 4))
         self.partial = np.zeros((64, 6))        # per-chunk reductions of ``participants``
+        self.end_pos = np.zeros((n, 2))         # end-of-step state of rewound particles
+        self.end_vel = np.zeros((n, 2))
+        self.end_time = np.zeros(n)
         self.substeps = np.zeros(n, np.int64)   # sub-steps per particle since creation
         self.order = np.arange(n, dtype=np.int64)
         self._since_sort = 0
 
     def workspace_bytes_per_particle(self, n: int = 1_000_000) -> float:
         """Bytes of tracker workspace per particle for a set of n particles."""
-        return ((16 + 16 + 8 + 1 + 8 + 16 + 1 + 8 + 8 + 8 + 8 + 8 + 64 + 32 + 8)
+        return ((16 + 16 + 8 + 1 + 8 + 16 + 1 + 8 + 8 + 8 + 8 + 8 + 64 + 32 + 40 + 8)
                 + 8 * (_pow2_at_least(2 * n + 64) + 1) / n)
 
     def reorder(self, ps: st.ParticleSet) -> np.ndarray:
@@ -363,8 +367,8 @@ class Tracker:
         mask = self.mask
         mid = self.mid
         count, chord, d_max, lo_x, lo_y, hi_y = participants(
-            ps.pos, self.snap_pos, ps.time, self.snap_time, ps.status, ps.diameter, mask, mid,
-            self.partial)
+            ps.pos, self.snap_pos, ps.time, self.snap_time, ps.status, ps.diameter, ps.ghost, mask,
+            mid, self.partial)
         if count < 2:
             return 0
         cell = float(d_max + chord) * (1 + 1e-9)
@@ -377,11 +381,11 @@ class Tracker:
                       self.cell_start, self.cell_items, nb, self.sdat, self.sbox)
         self.best_j[:] = -1
         pair_candidates(ps.vel, self.snap_vel, self.snap_time, ps.time, lo[0], lo[1], cell,
-                        rows, nb, self.cell_start, self.cell_items, self.sdat, self.sbox, self.best_t,
+                        rows, nb, self.cell_start, self.cell_items, self.sdat, self.sbox, ps.ghost, self.best_t,
                         self.best_j, float(self.prm[P_V_SLIDE]))
         return resolve_pairs(ps.pos, ps.vel, ps.time, ps.status, self.snap_pos, self.snap_vel,
                              self.snap_time, self.best_t, self.best_j, self.ev_kind,
-                             self.ev_other)
+                             self.ev_other, self.end_pos, self.end_vel, self.end_time)
 
     def _events(self, ps: st.ParticleSet) -> np.ndarray:
         ev = np.empty(count_events(self.ev_kind, self.ev_other, ps.status), EVENT_DTYPE)
@@ -393,7 +397,9 @@ class Tracker:
     # ------------------------------------------------------------------ outcomes
     def apply_outcomes(self, ps: st.ParticleSet, events: np.ndarray, outcome, e_n=0.0,
                        e_t=1.0) -> None:
-        """Apply the adjudicated outcome of each event (``REBOUND`` or ``STICK``).
+        """Apply the adjudicated outcome of each event (``REBOUND``, ``STICK``, or ``PASS``
+        for a particle–particle event: the two are put back where their step had taken them
+        and ignore each other until they are apart).
 
         Parameters
         ----------
@@ -401,19 +407,23 @@ class Tracker:
         e_n, e_t : float or (m,) — normal and tangential restitution for rebounds (0..1)
         """
         m = len(events)
+        self._workspace(len(ps))
         out = np.ascontiguousarray(np.broadcast_to(np.asarray(outcome, np.int64), (m,)))
         en = np.ascontiguousarray(np.broadcast_to(np.asarray(e_n, np.float64), (m,)))
         et = np.ascontiguousarray(np.broadcast_to(np.asarray(e_t, np.float64), (m,)))
         if m and not (np.all((en >= 0) & (en <= 1)) and np.all((et >= -1) & (et <= 1))):
             raise InputError("restitution coefficients must satisfy 0 <= e_n <= 1, "
                              "-1 <= e_t <= 1")
-        if m and not np.all((out == REBOUND) | (out == STICK)):
-            raise InputError(f"outcome codes must be REBOUND ({REBOUND}) or STICK ({STICK})")
+        if m and not np.all((out == REBOUND) | (out == STICK)
+                            | ((out == PASS) & (events["kind"] == EV_PAIR))):
+            raise InputError(f"outcome codes must be REBOUND ({REBOUND}) or STICK ({STICK}), "
+                             f"or PASS ({PASS}) for particle-particle events")
         c = lambda name: np.ascontiguousarray(events[name])  # noqa: E731
         apply_outcomes_kernel(c("kind"), c("i"), c("j"), c("seg"), c("x"), c("y"), c("nx"),
                               c("ny"), out, en, et, ps.pos, ps.vel, ps.diameter, ps.density,
                               ps.status, ps.time, ps.fate_time, ps.fate_pos, ps.fate_tag,
-                              ps.partner, self.wall_velocity, self.wall_tags)
+                              ps.partner, ps.ghost, self.end_pos, self.end_vel,
+                              self.end_time, self.wall_velocity, self.wall_tags)
 
     def run(self, ps: st.ParticleSet, t_end: float, dt: float, adjudicate,
             max_rounds: int = 1_000_000) -> int:
