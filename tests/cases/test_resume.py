@@ -61,3 +61,17 @@ def test_sigkill_then_resume_equals_an_uninterrupted_run(tmp_path):
         for name in ("particles/fate_pos", "particles/status", "particles/weight", "events/time",
                      "events/vn", "deposition/volume"):
             assert np.array_equal(f[name][:], g[name][:], equal_nan=True), name
+
+
+def test_a_checkpoint_of_another_state_layout_is_not_resumed(tmp_path):
+    """A checkpoint written by a version whose particle state or event log differs (e.g.
+    before ``ParticleSet.ghost``) carries another layout hash in its key: it is not loaded."""
+    from tinycase import tiny
+    from valvedep.cases.checkpoint import Checkpointer, state_layout
+    case = tiny()
+    ck = Checkpointer(tmp_path, case, 0.0)
+    ck.callback(0, 0)({"window": 3, "injected": 10, "stats": {}, "weight": np.ones(3)})
+    assert ck.stored_pass() == (0, 0) and ck.load(0, 0)["window"] == 3
+    with h5py.File(tmp_path / "checkpoint.h5", "r+") as f:
+        f.attrs["key"] = f.attrs["key"].replace(state_layout(), "00000000")
+    assert ck.stored_pass() is None and ck.load(0, 0) is None

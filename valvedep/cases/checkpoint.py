@@ -37,12 +37,23 @@ def case_key(case) -> str:
     return hashlib.sha256(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()[:24]
 
 
+def state_layout() -> str:
+    """A short hash of what a run checkpoint holds (the particle-state fields and the event
+    log's columns): a checkpoint written by a version with another layout is not resumed."""
+    from dataclasses import fields
+
+    from ..coupling.loop import EVENT_LOG_DTYPE
+    from ..particles.state import ParticleSet
+    text = json.dumps([[f.name for f in fields(ParticleSet)], str(EVENT_LOG_DTYPE.descr)])
+    return hashlib.sha256(text.encode()).hexdigest()[:8]
+
+
 class Checkpointer:
     """Writes the loop state every ``interval`` seconds of wall time (0: every window)."""
 
     def __init__(self, folder: Path, case, interval: float):
         self.path = Path(folder) / CHECKPOINT_NAME
-        self.base = case_key(case)
+        self.base = f"{case_key(case)}-{state_layout()}"
         self.interval = interval
         self._last = time.monotonic()
 
