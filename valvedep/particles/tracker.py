@@ -42,6 +42,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from ..constants import STANDARD_GRAVITY
@@ -63,6 +64,12 @@ EVENT_DTYPE = np.dtype([("kind", "i1"), ("i", "i8"), ("j", "i8"), ("time", "f8")
                         ("x", "f8"), ("y", "f8"), ("nx", "f8"), ("ny", "f8"), ("vn", "f8"),
                         ("vt", "f8"), ("angle", "f8"), ("seg", "i8"), ("tag", "i4"),
                         ("s", "f8"), ("d_other", "f8"), ("dep", "?")])
+
+#: Particles per chunk of the parallel pair search, and blocks (of ``advance.BLOCK``
+#: particles) per chunk of the advance, handed out to the threads dynamically: the work per
+#: particle varies (crowded cells, walls, sub-steps), a static split leaves a thread idle.
+PAIR_CHUNK = 1024
+ADVANCE_CHUNK = 4
 
 __all__ = ["TrackerOptions", "Tracker", "EVENT_DTYPE", "REBOUND", "STICK", "PASS", "EV_WALL",
            "EV_PAIR", "merge_walls"]
@@ -352,13 +359,15 @@ class Tracker:
             self._since_sort = (self._since_sort + 1) % self.SORT_EVERY
             work = self.order
             m = n
-        advance_step(t1, ps.pos, ps.vel, ps.diameter, ps.density, ps.status, ps.reason,
-                     ps.elem, ps.time, ps.fate_time, ps.fate_pos, ps.fate_tag, self.ev_kind,
-                     self.ev_other, self.substeps, self.snap_pos, self.snap_vel, self.snap_time, self.origin,
-                     self.inv, self.size, f.neighbors, f.elements, self.evel,
-                     f.pressure, self.grid, self.gstart, self.gitems, self.wstart,
-                     self.witems, self.wlow, self.wall_segments, self.wall_tags, self.wall_velocity,
-                     self.gaps, tuple(self.prm.tolist()), work, m)
+        with numba.parallel_chunksize(ADVANCE_CHUNK):
+            advance_step(t1, ps.pos, ps.vel, ps.diameter, ps.density, ps.status, ps.reason,
+                         ps.elem, ps.time, ps.fate_time, ps.fate_pos, ps.fate_tag, self.ev_kind,
+                         self.ev_other, self.substeps, self.snap_pos, self.snap_vel,
+                         self.snap_time, self.origin, self.inv, self.size, f.neighbors,
+                         f.elements, self.evel, f.pressure, self.grid, self.gstart, self.gitems,
+                         self.wstart, self.witems, self.wlow, self.wall_segments,
+                         self.wall_tags, self.wall_velocity, self.gaps,
+                         tuple(self.prm.tolist()), work, m)
 
     def _pairs(self, ps: st.ParticleSet) -> int:
         """Broad phase (cell list) + narrow phase + resolution; returns accepted pairs."""
@@ -380,9 +389,10 @@ class Tracker:
         gather_chords(ps.pos, ps.time, ps.diameter, ps.status, self.snap_pos, self.snap_time,
                       self.cell_start, self.cell_items, nb, self.sdat, self.sbox)
         self.best_j[:] = -1
-        pair_candidates(ps.vel, self.snap_vel, self.snap_time, ps.time, lo[0], lo[1], cell,
-                        rows, nb, self.cell_start, self.cell_items, self.sdat, self.sbox, ps.ghost, self.best_t,
-                        self.best_j, float(self.prm[P_V_SLIDE]))
+        with numba.parallel_chunksize(PAIR_CHUNK):   # dynamic: crowded cells cost more
+            pair_candidates(ps.vel, self.snap_vel, self.snap_time, ps.time, lo[0], lo[1], cell,
+                            rows, nb, self.cell_start, self.cell_items, self.sdat, self.sbox,
+                            ps.ghost, self.best_t, self.best_j, float(self.prm[P_V_SLIDE]))
         return resolve_pairs(ps.pos, ps.vel, ps.time, ps.status, self.snap_pos, self.snap_vel,
                              self.snap_time, self.best_t, self.best_j, self.ev_kind,
                              self.ev_other, self.end_pos, self.end_vel, self.end_time)
