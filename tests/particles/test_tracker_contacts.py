@@ -399,3 +399,32 @@ def test_one_and_two_threads_give_bit_identical_results():
     assert ea.tobytes() == eb.tobytes()
     for name in a.__dataclass_fields__:
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+
+
+@pytest.mark.parametrize("p_pass", [0.5, 0.99, 1.0])
+def test_crowds_passing_through_each_other_never_stall(p_pass):
+    """A dense crowd in a rotating box where most pair contacts are PASS (clusters of
+    parcels inside each other): the run finishes (no endless re-reporting of the
+    overlaps), counts sum to n after every round and the mass is kept."""
+    from valvedep.particles.tracker import PASS
+    rng = np.random.default_rng(int(p_pass * 1000))
+    f = af.rotating_box(100e-6, 2e4, n=16, jitter=0.3)
+    tr = Tracker(f, TrackerOptions(gravity=(0.0, 0.0)), max_diameter=40e-6)
+    n = 400
+    ps = ParticleSet.create(rng.uniform(-80e-6, 80e-6, (n, 2)), rng.uniform(2e-6, 8e-6, n),
+                            RHO_P)
+    mass0 = ps.mass.sum()
+    seen = {"pass": 0}
+
+    def adjudicate(ev, p):
+        assert sum(p.counts().values()) == n
+        out = np.where(rng.random(len(ev)) < 0.5, STICK, REBOUND)
+        passing = (ev["kind"] == EV_PAIR) & (rng.random(len(ev)) < p_pass)
+        out[passing] = PASS
+        seen["pass"] += int(passing.sum())
+        return out, 0.5, 1.0
+
+    tr.run(ps, 2e-4, 2e-6, adjudicate, max_rounds=20_000)
+    assert seen["pass"] > 50 and sum(ps.counts().values()) == n
+    alive = ps.status != st.AGGLOMERATED
+    assert ps.mass[alive].sum() == pytest.approx(mass0, rel=1e-12)
