@@ -70,6 +70,28 @@ MAX_SLIDE_CONTACTS = 50
 BLOCK = 256
 
 
+@njit(cache=True)
+def record_fate(i, code, t, x, y, status, fate_time, fate_pos):
+    """End particle i's track: status ``code`` at time t (s) and position (x, y) (m).
+    (A compiled call, not inlined: it only runs where a track ends, off the hot path.)"""
+    status[i] = code
+    fate_time[i] = t
+    fate_pos[i, 0] = x
+    fate_pos[i, 1] = y
+
+
+@njit(cache=True, inline="always")
+def take_snapshot(i, pos, vel, clock, snap_pos, snap_vel, snap_time, ev_kind, ev_other):
+    """Particle i's state at the start of a call (for the pair search), and no event yet."""
+    snap_pos[i, 0] = pos[i, 0]
+    snap_pos[i, 1] = pos[i, 1]
+    snap_vel[i, 0] = vel[i, 0]
+    snap_vel[i, 1] = vel[i, 1]
+    snap_time[i] = clock[i]
+    ev_kind[i] = EV_NONE
+    ev_other[i] = -1
+
+
 @njit(cache=True, inline="always")
 def fluid_at(x, y, e, l1, l2, inv, elements, evel, pressure, prm):
     """Fluid velocity, velocity gradient and (−∇p + μ∇²u)/ρ_f at a located point.
@@ -125,13 +147,7 @@ def advance_block(k0, k1, order, t_end, pos, vel, diam, rho, status, reason, ele
     """
     for k in range(k0, k1):
         i = order[k]
-        snap_pos[i, 0] = pos[i, 0]
-        snap_pos[i, 1] = pos[i, 1]
-        snap_vel[i, 0] = vel[i, 0]
-        snap_vel[i, 1] = vel[i, 1]
-        snap_time[i] = clock[i]
-        ev_kind[i] = EV_NONE
-        ev_other[i] = -1
+        take_snapshot(i, pos, vel, clock, snap_pos, snap_vel, snap_time, ev_kind, ev_other)
         if status[i] != st.ACTIVE or not clock[i] < t_end:
             continue
         x = pos[i, 0]
@@ -150,11 +166,8 @@ def advance_block(k0, k1, order, t_end, pos, vel, diam, rho, status, reason, ele
         if not inside:
             e, l1, l2 = locate(x, y, e, origin, inv, neighbors, grid, gstart, gitems)
         if e < 0:
-            status[i] = st.ERROR
+            record_fate(i, st.ERROR, t, x, y, status, fate_time, fate_pos)
             reason[i] = st.OUTSIDE_MESH
-            fate_time[i] = t
-            fate_pos[i, 0] = x
-            fate_pos[i, 1] = y
             continue
         # ---- seat: a particle overlapping a wall (started on it, at a corner, after a merge)
         # is pushed out along the wall normal; one wedged between walls is BLOCKED.
@@ -174,29 +187,20 @@ def advance_block(k0, k1, order, t_end, pos, vel, diam, rho, status, reason, ele
         if s1 >= 0 and d1 < lim:
             x = pos[i, 0]
             y = pos[i, 1]
-            status[i] = st.BLOCKED
-            fate_time[i] = t
-            fate_pos[i, 0] = x
-            fate_pos[i, 1] = y
+            record_fate(i, st.BLOCKED, t, x, y, status, fate_time, fate_pos)
             fate_tag[i] = seg_tags[s1]
             continue
         if it > 0:
             e, l1, l2 = locate(x, y, e, origin, inv, neighbors, grid, gstart, gitems)
             if e < 0:
-                status[i] = st.ERROR
+                record_fate(i, st.ERROR, t, pos[i, 0], pos[i, 1], status, fate_time, fate_pos)
                 reason[i] = st.OUTSIDE_MESH
-                fate_time[i] = t
-                fate_pos[i, 0] = pos[i, 0]
-                fate_pos[i, 1] = pos[i, 1]
                 continue
         gap_check = prm[P_GAP_CHECK] != 0.0 and d > prm[P_GAP_MIN]
         if gap_check:
             if local_gap(x, y, e, vx, vy, r, origin, inv, neighbors, elements, grid, gstart,
                          gitems, gaps) < d:
-                status[i] = st.BLOCKED
-                fate_time[i] = t
-                fate_pos[i, 0] = x
-                fate_pos[i, 1] = y
+                record_fate(i, st.BLOCKED, t, x, y, status, fate_time, fate_pos)
                 fate_tag[i] = seg_tags[s1] if s1 >= 0 else st.NO_TAG
                 pos[i, 0] = x
                 pos[i, 1] = y
@@ -210,21 +214,15 @@ def advance_block(k0, k1, order, t_end, pos, vel, diam, rho, status, reason, ele
         nsub = 0
         while t < t_end:
             if nsub >= max_sub:
-                status[i] = st.ERROR
+                record_fate(i, st.ERROR, t, x, y, status, fate_time, fate_pos)
                 reason[i] = st.SUBSTEP_LIMIT
-                fate_time[i] = t
-                fate_pos[i, 0] = x
-                fate_pos[i, 1] = y
                 break
             nsub += 1
             ux, uy, uxx, uxy, uyx, uyy, sgx, sgy, ok = fluid_at(
                 x, y, e, l1, l2, inv, elements, evel, pressure, prm)
             if not ok:
-                status[i] = st.ERROR
+                record_fate(i, st.ERROR, t, x, y, status, fate_time, fate_pos)
                 reason[i] = st.NONFINITE_FIELD
-                fate_time[i] = t
-                fate_pos[i, 0] = x
-                fate_pos[i, 1] = y
                 break
             tau_n, tau_t, ax, ay = relaxation(ux, uy, uxx, uxy, uyx, uyy, sgx, sgy, vx, vy, d,
                                               rp, d1, d2, nx, ny, prm)
@@ -269,11 +267,8 @@ def advance_block(k0, k1, order, t_end, pos, vel, diam, rho, status, reason, ele
                     x1, y1, max(ep, 0), p1, p2, inv, elements, evel, pressure, prm)
                 if ep >= 0:
                     if not ok:
-                        status[i] = st.ERROR
+                        record_fate(i, st.ERROR, t, x, y, status, fate_time, fate_pos)
                         reason[i] = st.NONFINITE_FIELD
-                        fate_time[i] = t
-                        fate_pos[i, 0] = x
-                        fate_pos[i, 1] = y
                         break
                     # τ stays frozen from the start of the sub-step: only a is re-evaluated
                     bx, by = acceleration(qx, qy, qxx, qxy, qyx, qyy, rgx, rgy, vx1, vy1, d, rp,
@@ -289,11 +284,8 @@ def advance_block(k0, k1, order, t_end, pos, vel, diam, rho, status, reason, ele
                     x1, y1, vx1, vy1 = relax_2d_phi(x, y, vx, vy, w0x, w0y, kx, ky, tau_n,
                                                     tau_t, nx, ny, fn, ft)
             if not np.isfinite(x1 + y1 + vx1 + vy1):
-                status[i] = st.ERROR
+                record_fate(i, st.ERROR, t, x, y, status, fate_time, fate_pos)
                 reason[i] = st.NONFINITE_STATE
-                fate_time[i] = t
-                fate_pos[i, 0] = x
-                fate_pos[i, 1] = y
                 break
             e1 = ep
             inside, m1, m2 = in_element(x1, y1, e1, origin, inv)
@@ -357,25 +349,16 @@ def advance_block(k0, k1, order, t_end, pos, vel, diam, rho, status, reason, ele
                     if gap_check:
                         if local_gap(x, y, e, vx, vy, r, origin, inv, neighbors, elements, grid,
                                      gstart, gitems, gaps) < d:
-                            status[i] = st.BLOCKED
-                            fate_time[i] = t
-                            fate_pos[i, 0] = x
-                            fate_pos[i, 1] = y
+                            record_fate(i, st.BLOCKED, t, x, y, status, fate_time, fate_pos)
                             fate_tag[i] = seg_tags[sh]
                             break
                     if jammed > MAX_SLIDE_CONTACTS:     # wedged: pressed into two walls
-                        status[i] = st.BLOCKED
-                        fate_time[i] = t
-                        fate_pos[i, 0] = x
-                        fate_pos[i, 1] = y
+                        record_fate(i, st.BLOCKED, t, x, y, status, fate_time, fate_pos)
                         fate_tag[i] = seg_tags[sh]
                         break
                     continue
                 else:
-                    status[i] = st.ESCAPED
-                    fate_time[i] = t
-                    fate_pos[i, 0] = xh
-                    fate_pos[i, 1] = yh
+                    record_fate(i, st.ESCAPED, t, xh, yh, status, fate_time, fate_pos)
                 break
             jammed = 0
             x = x1
@@ -394,10 +377,7 @@ def advance_block(k0, k1, order, t_end, pos, vel, diam, rho, status, reason, ele
             if gap_check:
                 if local_gap(x, y, e, vx, vy, r, origin, inv, neighbors, elements, grid, gstart,
                              gitems, gaps) < d:
-                    status[i] = st.BLOCKED
-                    fate_time[i] = t
-                    fate_pos[i, 0] = x
-                    fate_pos[i, 1] = y
+                    record_fate(i, st.BLOCKED, t, x, y, status, fate_time, fate_pos)
                     fate_tag[i] = seg_tags[s1] if s1 >= 0 else st.NO_TAG
                     break
         pos[i, 0] = x
@@ -445,13 +425,7 @@ def reset_snapshots(pos, vel, clock, snap_pos, snap_vel, snap_time, ev_kind, ev_
     """The snapshot and event slots of a particle that does not move in this call: its chord
     is a point (it takes no part in the pair search) and it has no event."""
     for i in prange(pos.shape[0]):
-        snap_pos[i, 0] = pos[i, 0]
-        snap_pos[i, 1] = pos[i, 1]
-        snap_vel[i, 0] = vel[i, 0]
-        snap_vel[i, 1] = vel[i, 1]
-        snap_time[i] = clock[i]
-        ev_kind[i] = EV_NONE
-        ev_other[i] = -1
+        take_snapshot(i, pos, vel, clock, snap_pos, snap_vel, snap_time, ev_kind, ev_other)
 
 
 @njit(cache=True)

@@ -52,7 +52,7 @@ import numpy as np
 from numba import njit, prange
 
 from . import state as st
-from .advance import EV_PAIR, EV_WALL
+from .advance import EV_PAIR, EV_WALL, record_fate
 from .walls import segment_closest, segment_normal
 
 #: Outcome codes handed back by an adjudicator, one per event. ``PASS`` (pair events only):
@@ -502,12 +502,9 @@ def apply_outcomes_kernel(kind, pi, pj, seg, cx, cy, nx, ny, outcome, e_n, e_t, 
         if kind[k] == EV_WALL:
             s = seg[k]
             if outcome[k] == STICK:
-                status[i] = st.DEPOSITED
+                record_fate(i, st.DEPOSITED, clock[i], cx[k], cy[k], status, fate_time, fate_pos)
                 vel[i, 0] = 0.0
                 vel[i, 1] = 0.0
-                fate_time[i] = clock[i]
-                fate_pos[i, 0] = cx[k]
-                fate_pos[i, 1] = cy[k]
                 fate_tag[i] = seg_tags[s]
             else:
                 vel[i, 0], vel[i, 1] = rebound_wall(vel[i, 0], vel[i, 1], wall_velocity[s, 0],
@@ -534,12 +531,10 @@ def apply_outcomes_kernel(kind, pi, pj, seg, cx, cy, nx, ny, outcome, e_n, e_t, 
                     ghost[j] = i
             elif outcome[k] == STICK:
                 if dep:
-                    status[i] = st.DEPOSITED
+                    record_fate(i, st.DEPOSITED, clock[i], cx[k], cy[k], status, fate_time,
+                                fate_pos)
                     vel[i, 0] = 0.0
                     vel[i, 1] = 0.0
-                    fate_time[i] = clock[i]
-                    fate_pos[i, 0] = cx[k]
-                    fate_pos[i, 1] = cy[k]
                     fate_tag[i] = fate_tag[j]
                     partner[i] = j
                     continue
@@ -557,11 +552,8 @@ def apply_outcomes_kernel(kind, pi, pj, seg, cx, cy, nx, ny, outcome, e_n, e_t, 
                 vel[keep, 1] = uy
                 diam[keep] = d
                 rho[keep] = rr
-                status[gone] = st.AGGLOMERATED
+                record_fate(gone, st.AGGLOMERATED, clock[gone], x, y, status, fate_time, fate_pos)
                 partner[gone] = keep
-                fate_time[gone] = clock[gone]
-                fate_pos[gone, 0] = x
-                fate_pos[gone, 1] = y
                 vel[gone, 0] = 0.0
                 vel[gone, 1] = 0.0
             elif dep:
