@@ -230,7 +230,7 @@ def bench_memory(field, n=1_000_000, seed=3):
     tr.advance(ps, 2e-9, 2e-9)
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
-    return ps.nbytes_per_particle(), tr.workspace_bytes_per_particle(n), peak / n, base
+    return ps.nbytes_per_particle(), tr.workspace_bytes_per_particle(), peak / n, base
 
 
 def main(argv=None):
@@ -257,7 +257,7 @@ def main(argv=None):
     probes_rate, P, dofs, _ = bench_probes(field, npr, 3 if a.quick else 5, dt)
     t_cell, t_kd, npairs, ncontact = bench_broad_phase(tr, ps, dt)
     if a.quick:
-        bpp, wpp, peak_pp = ps.nbytes_per_particle(), tr.workspace_bytes_per_particle(n), None
+        bpp, wpp, peak_pp = ps.nbytes_per_particle(), tr.workspace_bytes_per_particle(), None
     else:
         bpp, wpp, peak_pp, _ = bench_memory(field)
     load1 = os.getloadavg()[0]

@@ -428,3 +428,16 @@ def test_crowds_passing_through_each_other_never_stall(p_pass):
     assert seen["pass"] > 50 and sum(ps.counts().values()) == n
     alive = ps.status != st.AGGLOMERATED
     assert ps.mass[alive].sum() == pytest.approx(mass0, rel=1e-12)
+
+
+def test_workspace_bytes_count_everything_the_workspace_allocates():
+    """workspace_bytes_per_particle × n equals the memory _workspace(n) allocates (traced)."""
+    import tracemalloc
+    tr = Tracker(quiet_box(), TrackerOptions(), max_diameter=10e-6)
+    n = 20_000
+    tracemalloc.start()
+    before = tracemalloc.get_traced_memory()[0]
+    tr._workspace(n)
+    grown = tracemalloc.get_traced_memory()[0] - before
+    tracemalloc.stop()
+    assert tr.workspace_bytes_per_particle() * n == pytest.approx(grown, rel=0.01)

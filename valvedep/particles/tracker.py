@@ -262,6 +262,7 @@ class Tracker:
         self.prm[P_GAP_MIN] = float(self.gaps.min()) if len(self.gaps) else OPEN_GAP
         self.arc0 = wall_arc_origin(self.wall_segments, self.wall_tags)
         self._n = -1
+        self._fixed = frozenset(vars(self))      # everything else is per-set workspace
 
     # ------------------------------------------------------------------ workspace
     def _workspace(self, n: int) -> None:
@@ -291,10 +292,14 @@ class Tracker:
         self.order = np.arange(n, dtype=np.int64)
         self._since_sort = 0
 
-    def workspace_bytes_per_particle(self, n: int = 1_000_000) -> float:
-        """Bytes of tracker workspace per particle for a set of n particles."""
-        return ((16 + 16 + 8 + 1 + 8 + 16 + 1 + 8 + 8 + 8 + 8 + 8 + 64 + 32 + 40 + 8)
-                + 8 * (_pow2_at_least(2 * n + 64) + 1) / n)
+    def workspace_bytes_per_particle(self) -> float:
+        """Bytes of tracker workspace per particle: every array :meth:`_workspace` allocated
+        for the last set size, divided by that size (0 before the first call)."""
+        if not hasattr(self, "snap_time"):
+            return 0.0
+        work = (v.nbytes for k, v in vars(self).items()
+                if isinstance(v, np.ndarray) and k not in self._fixed)
+        return sum(work) / max(len(self.snap_time), 1)
 
     def reorder(self, ps: st.ParticleSet) -> np.ndarray:
         """Permute ``ps`` so that particles are stored in element order (faster tracking:
