@@ -22,6 +22,9 @@ Measured in the same run:
   bisections and rounds of adjudicated contacts are the work inside it); the time is the
   wall time of the whole loop: tracker.advance rounds, pair contacts, apply_outcomes,
   re-injection and the re-sorting by element;
+* where one thread's time goes, in ns per particle-step: the phases of
+  ``Tracker.seconds`` (advance, pairs, events, outcomes) and the driver loop around them
+  (re-injection, re-sorting, the adjudication callback);
 * the scikit-fem baseline: ``CellBasis.probes`` at the particle positions every step
   (locating the points + building the interpolation matrix), points per second;
 * the particle–particle broad phase: our numba cell list vs scipy cKDTree.query_pairs;
@@ -126,12 +129,14 @@ def run_steps(tr, ps, nsteps, dt, rng):
 
 def bench_tracker(field, n, nsteps, dt, threads, seed=1):
     """Returns (particle-steps per wall second, contacts per particle-step, particle-steps
-    per CPU second of this process, tracker, set, sub-steps per particle-step)."""
+    per CPU second of this process, tracker, set, sub-steps per particle-step, ns per
+    particle-step in each phase of ``Tracker.seconds`` and in the driver loop around it)."""
     numba.set_num_threads(threads)
     rng = np.random.default_rng(seed)
     tr = Tracker(field, TrackerOptions(), max_diameter=5e-6)
     ps = new_set(n, rng)
     run_steps(tr, ps, 2, dt, rng)                       # compile + warm up
+    tr.seconds = dict.fromkeys(tr.seconds, 0.0)
     t0 = time.perf_counter()
     c0 = time.process_time()
     psteps, nev = run_steps(tr, ps, nsteps, dt, rng)
@@ -141,7 +146,9 @@ def bench_tracker(field, n, nsteps, dt, threads, seed=1):
     act = ps.status == st.ACTIVE
     tr._step(ps, float(ps.time.max()) + dt)
     sub = float(tr.substeps[act].mean())
-    return psteps / el, nev / max(psteps, 1), psteps / cpu, tr, ps, sub
+    phases = {k: 1e9 * v / psteps for k, v in tr.seconds.items()}
+    phases["driver"] = 1e9 * el / psteps - sum(phases.values())
+    return psteps / el, nev / max(psteps, 1), psteps / cpu, tr, ps, sub, phases
 
 
 def bench_probes(field, npts, nsteps, dt, seed=2):
@@ -248,8 +255,8 @@ def main(argv=None):
     dt = 0.5 * float(np.median(sizes)) / 7.5          # about one sub-step per step
     nthreads = numba.config.NUMBA_NUM_THREADS
     load0 = os.getloadavg()[0]
-    r1, ev1, cpu_rate1, tr, ps, sub_per_step = bench_tracker(field, n, nsteps, dt, 1)
-    rall, evall, cpu_rate_all, _, _, _ = bench_tracker(field, n, nsteps, dt, nthreads)
+    r1, ev1, cpu_rate1, tr, ps, sub_per_step, phases1 = bench_tracker(field, n, nsteps, dt, 1)
+    rall, evall, cpu_rate_all, _, _, _, _ = bench_tracker(field, n, nsteps, dt, nthreads)
     # CPU seconds this process got: with other jobs on the machine the threads may get
     # less than one core each, which the wall-clock ratio cannot tell from poor scaling
     numba.set_num_threads(nthreads)
@@ -273,6 +280,8 @@ def main(argv=None):
         ("state after run (1-thread set)", ", ".join(f"{k} {v}" for k, v in counts.items())),
         ("tracker, 1 thread", f"{r1:.3e} particle-steps/s (active particles x steps "
          "/ wall time of the whole loop)"),
+        ("  ns per particle-step, 1 thread", ", ".join(f"{k} {v:.0f}"
+                                                      for k, v in phases1.items())),
         (f"tracker, {nthreads} threads", f"{rall:.3e} particle-steps/s ({rall / r1:.2f}x)"),
         ("cores the process got (CPU s / wall s)", f"1 thread {r1 / cpu_rate1:.2f}, "
          f"{nthreads} threads {rall / cpu_rate_all:.2f}"),
@@ -294,7 +303,7 @@ def main(argv=None):
         print(f"  {k:<{w}}  {v}")
     print(json.dumps({
         "load_avg_before": load0, "load_avg_after": load1, "n_elements": ne, "n_particles": n, "scale": a.scale, "steps": nsteps, "dt_s": dt,
-        "steps_per_s_1core": r1, "steps_per_s_all": rall, "threads_all": nthreads,
+        "steps_per_s_1core": r1, "ns_per_step_1core": phases1, "steps_per_s_all": rall, "threads_all": nthreads,
         "scaling_all_over_1": rall / r1, "steps_per_cpu_s_1core": cpu_rate1,
         "steps_per_cpu_s_all": cpu_rate_all, "cores_used_1core": r1 / cpu_rate1,
         "cores_used_all": rall / cpu_rate_all, "probes_points_per_s": probes_rate,

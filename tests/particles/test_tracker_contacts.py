@@ -348,8 +348,11 @@ def test_reorder_permutes_every_array_and_remaps_partners(rng):
     ps.status[3] = st.AGGLOMERATED
     ps.partner[3] = 7
     before = {k: getattr(ps, k).copy() for k in ps.__dataclass_fields__}
+    tr.substeps[:] = np.arange(n)                # distinct values, to see them move
+    substeps = tr.substeps.copy()
     order = tr.reorder(ps)
     assert np.all(np.diff(ps.elem) >= 0)
+    np.testing.assert_array_equal(tr.substeps, substeps[order])   # workspace follows too
     for k, v in before.items():
         if k != "partner":
             np.testing.assert_array_equal(getattr(ps, k), v[order])
@@ -441,3 +444,22 @@ def test_workspace_bytes_count_everything_the_workspace_allocates():
     grown = tracemalloc.get_traced_memory()[0] - before
     tracemalloc.stop()
     assert tr.workspace_bytes_per_particle() * n == pytest.approx(grown, rel=0.01)
+
+
+def test_phase_seconds_account_for_the_calls_that_ran():
+    """``Tracker.seconds`` books each call's wall time in its phase: advance and events on
+    every ``advance``, pairs only with pair contacts on, outcomes on ``apply_outcomes``."""
+    f = quiet_box(mu=1e-6)
+    ps = ParticleSet.create([[-10e-6, 5e-6], [10e-6, 5e-6]], 2e-6, RHO_P,
+                            vel=[[0.0, -0.5], [0.0, -0.5]])
+    tr = Tracker(f, BALLISTIC, max_diameter=4e-6)
+    assert all(v == 0.0 for v in tr.seconds.values())
+    ev = tr.advance(ps, 1e-3, dt=1e-5)
+    assert len(ev) == 2
+    assert tr.seconds["advance"] > 0 and tr.seconds["events"] > 0
+    assert tr.seconds["pairs"] == 0.0 and tr.seconds["outcomes"] == 0.0   # pairs off
+    tr.apply_outcomes(ps, ev, STICK)
+    assert tr.seconds["outcomes"] > 0
+    with_pairs = Tracker(f, TrackerOptions(gravity=(0.0, 0.0)), max_diameter=4e-6)
+    with_pairs.advance(ParticleSet.create([[0.0, 0.0]], 2e-6, RHO_P), 1e-6, dt=1e-7)
+    assert with_pairs.seconds["pairs"] > 0

@@ -40,6 +40,7 @@ dep    bool     the partner is a DEPOSITED particle (a hit on a deposit)
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numba
@@ -261,6 +262,10 @@ class Tracker:
         vertex_gaps(field.vertices, self.wall_segments, self.gaps)
         self.prm[P_GAP_MIN] = float(self.gaps.min()) if len(self.gaps) else OPEN_GAP
         self.arc0 = wall_arc_origin(self.wall_segments, self.wall_tags)
+        #: Wall-clock seconds spent so far in each phase: "advance" (the compiled per-particle
+        #: advance), "pairs" (particle–particle search and resolution), "events" (event
+        #: records) and "outcomes" (:meth:`apply_outcomes`). Reset it by assigning zeros.
+        self.seconds = dict.fromkeys(("advance", "pairs", "events", "outcomes"), 0.0)
         self._n = -1
         self._fixed = frozenset(vars(self))      # everything else is per-set workspace
 
@@ -307,7 +312,13 @@ class Tracker:
         (new index k holds old particle ``order[k]``); see :meth:`ParticleSet.permute`."""
         order = np.argsort(ps.elem, kind="stable")
         ps.permute(order)
-        self._n = -1                       # the workspace refers to the old order
+        if self._n == len(ps):
+            # the per-particle workspace that outlives a call follows its particles (the
+            # rest is rewritten by every call); the processing order is now the identity
+            for arr in (self.substeps, self.end_pos, self.end_vel, self.end_time):
+                arr[...] = np.take(arr, order, axis=0)
+            self.order[:] = np.arange(len(ps))
+            self._since_sort = 1
         return order
 
     # ------------------------------------------------------------------ the loop
@@ -332,12 +343,19 @@ class Tracker:
             dt = t_end - t_ref
         if not dt > 0:
             return np.zeros(0, EVENT_DTYPE)
+        sec = self.seconds
         while True:
             t1 = min(t_end, t_ref + dt)
+            c0 = time.perf_counter()
             self._step(ps, t1)
+            c1 = time.perf_counter()
+            sec["advance"] += c1 - c0
             if self.prm[P_PAIRS] != 0.0:
                 self._pairs(ps)
+                sec["pairs"] += time.perf_counter() - c1
+            c2 = time.perf_counter()
             events = self._events(ps)
+            sec["events"] += time.perf_counter() - c2
             if len(events) or t1 >= t_end:
                 return events
             t_ref = t1
@@ -421,6 +439,7 @@ class Tracker:
         outcome : int or (m,) int array — one code per event
         e_n, e_t : float or (m,) — normal and tangential restitution for rebounds (0..1)
         """
+        c0 = time.perf_counter()
         m = len(events)
         self._workspace(len(ps))
         out = np.ascontiguousarray(np.broadcast_to(np.asarray(outcome, np.int64), (m,)))
@@ -439,6 +458,7 @@ class Tracker:
                               ps.status, ps.time, ps.fate_time, ps.fate_pos, ps.fate_tag,
                               ps.partner, ps.ghost, self.end_pos, self.end_vel,
                               self.end_time, self.wall_velocity, self.wall_tags)
+        self.seconds["outcomes"] += time.perf_counter() - c0
 
     def run(self, ps: st.ParticleSet, t_end: float, dt: float, adjudicate,
             max_rounds: int = 1_000_000) -> int:
