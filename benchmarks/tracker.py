@@ -207,6 +207,9 @@ def bench_broad_phase(tr, ps, dt, reps=5):
     sbox = np.zeros((n, 4))
     bt = np.zeros(n)
     bj = np.zeros(n, np.int64)
+    nch = (n + 1023) // 1024
+    fk, fq, ft, fn = (np.zeros((nch, 512), np.int64), np.zeros((nch, 512), np.int64),
+                      np.zeros((nch, 512)), np.zeros(nch, np.int64))
 
     def once():
         build_cells(mid[:, 0], mid[:, 1], act, lo[0], lo[1], cell, rows, nb, start, items,
@@ -214,7 +217,7 @@ def bench_broad_phase(tr, ps, dt, reps=5):
         gather_chords(ps.pos, ps.time, ps.diameter, ps.status, snap_pos, snap_t, start,
                       items, nb, sdat, sbox)
         pair_candidates(ps.vel, ps.vel, snap_t, ps.time, lo[0], lo[1], cell, rows, nb, start,
-                        items, sdat, sbox, ps.ghost, bt, bj, 1e-6)
+                        items, sdat, sbox, ps.ghost, bt, bj, 1e-6, 1024, fk, fq, ft, fn, True, False)
     once()
     t0 = time.perf_counter()
     for _ in range(reps):

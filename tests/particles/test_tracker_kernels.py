@@ -318,14 +318,15 @@ def test_participants_vs_numpy(rng):
     mask = np.zeros(n, np.bool_)
     mid = np.zeros((n, 2))
     ghost = np.full(n, -1, np.int64)
-    count, chord, dmax, lx, ly, hy = co.participants(pos, snap, clock, snap_t, status, diam,
-                                                      ghost, mask, mid, np.zeros((7, 6)))
+    count, chord, dmax, lx, ly, hy, targets = co.participants(pos, snap, clock, snap_t, status,
+                                                               diam, ghost, mask, mid,
+                                                               np.zeros((7, 7)))
     dep = status == st.DEPOSITED
     ref = ((status == st.ACTIVE) & (clock > snap_t)) | dep
     mref = np.where(dep[:, None], pos, 0.5 * (snap + pos))
     np.testing.assert_array_equal(mask, ref)
     np.testing.assert_array_equal(mid, mref)
-    assert count == ref.sum()
+    assert count == ref.sum() and targets == dep.sum()
     assert chord == np.hypot(*(pos - snap)[ref].T).max() and dmax == diam[ref].max()
     assert (lx, ly) == tuple(mref[ref].min(axis=0)) and hy == mref[ref, 1].max()
 
@@ -423,3 +424,96 @@ def test_event_records_vs_numpy(rng):
 
     tr.run(ps, 2e-4, 2e-6, adjudicate)
     assert seen[EV_WALL] >= 10 and seen[EV_PAIR] >= 20 and seen["dep"] > 0, seen
+
+
+def _earliest_contacts_brute_force(pos, snap, vel, snap_vel, t0, t1, status, diam, ghost,
+                                   vmin):
+    """O(n²) reference of the pair search: every moving particle's earliest partner."""
+    from valvedep.particles import state as st
+    n = len(pos)
+    dep = status == st.DEPOSITED
+    mover = (status == st.ACTIVE) & (t1 > t0)
+    w = np.where(mover[:, None], (pos - snap) / np.where(t1 > t0, t1 - t0, 1.0)[:, None], 0.0)
+    start = np.where(dep[:, None], pos, snap)
+    ts, te = np.where(dep, -np.inf, t0), np.where(dep, np.inf, t1)
+
+    def vel_at(k, t):
+        f = (t - t0[k]) / (t1[k] - t0[k])
+        return snap_vel[k] + f * (vel[k] - snap_vel[k])
+
+    best = np.full(n, np.inf)
+    best_j = np.full(n, -1)
+    for i in np.flatnonzero(mover):
+        for j in np.flatnonzero(mover | dep):
+            if j == i or ghost[i] == j or ghost[j] == i:
+                continue
+            ta, tb = max(ts[i], ts[j]), min(te[i], te[j])
+            if tb < ta:
+                continue
+            xi = start[i] + w[i] * (ta - ts[i])
+            xj = start[j] if dep[j] else start[j] + w[j] * (ta - ts[j])
+            r0, g = xi - xj, w[i] - w[j]
+            tau = co.first_contact_time(r0[0], r0[1], g[0], g[1], 0.5 * (diam[i] + diam[j]),
+                                        tb - ta, vmin)
+            if tau < 0 or (tau == 0 and (ghost[i] >= 0 or ghost[j] >= 0)):
+                continue
+            tc = ta + tau
+            p = r0 + g * tau
+            dv = vel_at(i, tc) - (0.0 if dep[j] else vel_at(j, tc))
+            if -(dv @ p) / np.hypot(*p) <= vmin:
+                continue
+            if tc < best[i] or (tc == best[i] and j < best_j[i]):
+                best[i], best_j[i] = tc, j
+    return best, best_j, mover
+
+
+@pytest.mark.parametrize("half, deposits, capacity", [(True, 0.0, 512), (True, 0.1, 512),
+                                                      (False, 0.1, 512), (True, 0.1, 1)])
+def test_pair_search_vs_brute_force(rng, half, deposits, capacity):
+    """The cell-list pair search (half shell, with or without deposits as targets, the full
+    search, and a too small contact list that must ask for the full search) gives every
+    moving particle the earliest partner of an O(n²) search."""
+    from valvedep.particles import state as st
+    n, box, dt, chunk = 800, 60e-6, 1e-6, 64
+    pos = rng.random((n, 2)) * box
+    snap = pos - rng.normal(size=(n, 2)) * 1.5e-6
+    vel = (pos - snap) / dt * rng.uniform(0.5, 1.5, (n, 1))
+    snap_vel = vel * rng.uniform(0.5, 1.5, (n, 1))
+    status = np.where(rng.random(n) < deposits, st.DEPOSITED, st.ACTIVE).astype(np.int8)
+    dep = status == st.DEPOSITED
+    snap[dep] = pos[dep]
+    t0 = np.zeros(n)
+    t1 = np.where(dep, 0.0, dt)
+    diam = rng.uniform(1e-6, 4e-6, n)
+    ghost = np.full(n, -1, np.int64)
+    linked = rng.choice(n, 40, replace=False)
+    ghost[linked[:20]] = linked[20:]
+    vmin = 1e-3
+    mask = np.zeros(n, np.bool_)
+    mid = np.zeros((n, 2))
+    count, chord, d_max, lx, ly, hy, targets = co.participants(
+        pos, snap, t1, t0, status, diam, ghost.copy(), mask, mid, np.zeros((8, 7)))
+    assert targets == dep.sum()
+    cell = (d_max + chord) * (1 + 1e-9)
+    rows = int((hy - ly) / cell) + 3
+    nb = 1 << (2 * n + 64).bit_length()
+    start, items, pcell = np.zeros(nb + 1, np.int64), np.zeros(n, np.int64), np.zeros(n, np.int64)
+    co.build_cells(mid[:, 0], mid[:, 1], mask, lx, ly, cell, rows, nb, start, items, pcell)
+    sdat, sbox = np.zeros((n, 8)), np.zeros((n, 4))
+    co.gather_chords(pos, t1, diam, status, snap, t0, start, items, nb, sdat, sbox)
+    nch = (n + chunk - 1) // chunk
+    found = (np.zeros((nch, capacity), np.int64), np.zeros((nch, capacity), np.int64),
+             np.zeros((nch, capacity)), np.zeros(nch, np.int64))
+    best_t, best_j = np.zeros(n), np.full(n, -1, np.int64)
+    ok = co.pair_candidates(vel, snap_vel, t0, t1, lx, ly, cell, rows, nb, start, items, sdat,
+                            sbox, ghost, best_t, best_j, vmin, chunk, *found, half,
+                            targets > 0)
+    ref_t, ref_j, mover = _earliest_contacts_brute_force(pos, snap, vel, snap_vel, t0, t1,
+                                                         status, diam, ghost, vmin)
+    assert (ref_j[mover] >= 0).sum() > 30                  # the test sees many contacts
+    if capacity == 1:
+        assert not ok                                      # asks for the full search
+        return
+    assert ok
+    np.testing.assert_array_equal(best_j[mover], ref_j[mover])
+    np.testing.assert_allclose(best_t[mover], ref_t[mover], rtol=1e-12)

@@ -139,8 +139,9 @@ def participants(pos, snap_pos, clock, snap_time, status, diam, ghost, mask, mid
     this call (``clock > snap_time``) and DEPOSITED targets.
 
     Writes ``mask[i]`` and the chord midpoints ``mid`` (n, 2) (a deposit's own position) and
-    returns ``(count, chord, d_max, lo_x, lo_y, hi_y)``: the longest chord (m), the largest
-    diameter (m) and the box of the participants' midpoints (m). ``partial`` (nchunks, 6) is
+    returns ``(count, chord, d_max, lo_x, lo_y, hi_y, targets)``: the longest chord (m), the
+    largest diameter (m), the box of the participants' midpoints (m) and the number of
+    deposits among them. ``partial`` (nchunks, 7) is
     scratch for the per-chunk reductions (parallel over chunks; counts, minima and maxima do
     not depend on the order of reduction).
 
@@ -159,6 +160,7 @@ def participants(pos, snap_pos, clock, snap_time, status, diam, ghost, mask, mid
         lo_x = np.inf
         lo_y = np.inf
         hi_y = -np.inf
+        targets = 0
         for i in range(c * size, min(n, (c + 1) * size)):
             g = ghost[i]
             if g >= 0:
@@ -178,6 +180,8 @@ def participants(pos, snap_pos, clock, snap_time, status, diam, ghost, mask, mid
                 my = pos[i, 1]
             mid[i, 0] = mx
             mid[i, 1] = my
+            if dep:
+                targets += 1
             if m:
                 count += 1
                 chord = max(chord, np.hypot(pos[i, 0] - snap_pos[i, 0],
@@ -192,20 +196,23 @@ def participants(pos, snap_pos, clock, snap_time, status, diam, ghost, mask, mid
         partial[c, 3] = lo_x
         partial[c, 4] = lo_y
         partial[c, 5] = hi_y
+        partial[c, 6] = targets
     count = 0
     chord = 0.0
     d_max = 0.0
     lo_x = np.inf
     lo_y = np.inf
     hi_y = -np.inf
+    targets = 0
     for c in range(nchunks):
         count += int(partial[c, 0])
+        targets += int(partial[c, 6])
         chord = max(chord, partial[c, 1])
         d_max = max(d_max, partial[c, 2])
         lo_x = min(lo_x, partial[c, 3])
         lo_y = min(lo_y, partial[c, 4])
         hi_y = max(hi_y, partial[c, 5])
-    return count, chord, d_max, lo_x, lo_y, hi_y
+    return count, chord, d_max, lo_x, lo_y, hi_y, targets
 
 
 @njit(cache=True)
@@ -248,13 +255,14 @@ def gather_chords(pos, clock, diam, status, snap_pos, snap_time, cell_start, cel
     ``[x0, y0, wx, wy, t0, t1, r, deposited]`` — chord start (m), chord velocity (m/s),
     start and end time (s; −inf, +inf for deposits), radius (m), 1.0 for a deposit.
 
-    ``sbox`` (m, 4) gets each swept disc's bounding circle ``[cx, cy, reach, 0]``: the chord
-    midpoint and half the chord length plus the radius (m); every point of the particle
-    during the step lies within ``reach`` of the centre."""
+    ``sbox`` (m, 4) gets each swept disc's bounding circle ``[cx, cy, reach, target]``: the
+    chord midpoint and half the chord length plus the radius (m; every point of the particle
+    during the step lies within ``reach`` of the centre), and 1.0 for a target that does not
+    search (a deposit, or a particle that did not move), else 0.0."""
     for k in prange(cell_start[nbuckets]):
         i = cell_items[k]
         r = 0.5 * diam[i]
-        sbox[k, 3] = 0.0
+        sbox[k, 3] = 0.0 if status[i] != st.DEPOSITED and clock[i] > snap_time[i] else 1.0
         if status[i] == st.DEPOSITED:
             sbox[k, 0] = pos[i, 0]
             sbox[k, 1] = pos[i, 1]
@@ -284,16 +292,72 @@ def gather_chords(pos, clock, diam, status, snap_pos, snap_time, cell_start, cel
         sdat[k, 6] = r
 
 
+@njit(cache=True, inline="always")
+def pair_contact(k, q, i, j, sdat, sbox, vel, snap_vel, snap_time, clock, ghost, vmin):
+    """First contact instant (s) of the chords k and q of :func:`gather_chords` (particles
+    i and j, k a moving particle), or −1: bounding circles apart, no contact in the common
+    time interval, approach not faster than ``vmin`` at the contact instant, or the pair
+    passing through each other (see :func:`pair_candidates`).
+
+    Symmetric in its two chords when both move: the pair gives the same bits seen from
+    either particle, so each pair needs to be examined only once."""
+    gx = sbox[q, 0] - sbox[k, 0]
+    gy = sbox[q, 1] - sbox[k, 1]
+    reach = (sbox[k, 2] + sbox[q, 2]) * (1.0 + 1e-9)
+    if gx * gx + gy * gy > reach * reach:
+        return -1.0                                    # bounding circles apart
+    dep = sdat[q, 7] != 0.0
+    ts_i = sdat[k, 4]
+    ta = max(ts_i, sdat[q, 4])
+    tb = min(sdat[k, 5], sdat[q, 5])
+    if tb < ta:
+        return -1.0
+    wix = sdat[k, 2]
+    wiy = sdat[k, 3]
+    xi = sdat[k, 0] + wix * (ta - ts_i)
+    yi = sdat[k, 1] + wiy * (ta - ts_i)
+    wjx = sdat[q, 2]
+    wjy = sdat[q, 3]
+    if dep:
+        xj = sdat[q, 0]
+        yj = sdat[q, 1]
+    else:
+        xj = sdat[q, 0] + wjx * (ta - sdat[q, 4])
+        yj = sdat[q, 1] + wjy * (ta - sdat[q, 4])
+    tau = first_contact_time(xi - xj, yi - yj, wix - wjx, wiy - wjy, sdat[k, 6] + sdat[q, 6],
+                             tb - ta, vmin)
+    if tau < 0.0:
+        return -1.0
+    if ghost[i] == j or ghost[j] == i:
+        return -1.0                                    # passing through each other
+    if tau == 0.0 and (ghost[i] >= 0 or ghost[j] >= 0):
+        return -1.0                                    # an overlap inside a pass-through
+    tc = ta + tau
+    bx, by = _vel_at(i, tc, snap_vel, snap_time, vel, clock)
+    dx = 0.0
+    dy = 0.0
+    if not dep:
+        dx, dy = _vel_at(j, tc, snap_vel, snap_time, vel, clock)
+    px = xi + wix * tau - (xj + wjx * tau)
+    py = yi + wiy * tau - (yj + wjy * tau)
+    pn = np.sqrt(px * px + py * py)
+    if pn == 0.0 or -((bx - dx) * px + (by - dy) * py) / pn <= vmin:
+        return -1.0
+    return tc
+
+
 @njit(cache=True, parallel=True)
 def pair_candidates(vel, snap_vel, snap_time, clock, lo_x, lo_y, cell, rows, nbuckets,
-                    cell_start, cell_items, sdat, sbox, ghost, best_t, best_j, vmin):
-    """Earliest contact candidate of every moving ACTIVE particle (prange over the sorted
-    participants; see :func:`gather_chords`).
+                    cell_start, cell_items, sdat, sbox, ghost, best_t, best_j, vmin, chunk,
+                    found_k, found_q, found_t, found_n, half, targets):
+    """Earliest contact candidate of every moving ACTIVE particle (prange over chunks of
+    ``chunk`` sorted participants; see :func:`gather_chords`).
 
     Writes ``best_t[i]`` (s, inf if none) and ``best_j[i]`` (-1 if none) for the particles
-    in ``cell_items``. A candidate counts only if the normal approach speed computed from the
-    particles' velocities at the contact instant (linear in time between the snapshot and
-    the end of the step, as reported in the event) exceeds ``vmin`` too.
+    in ``cell_items``: of all partners, the earliest contact, the lower partner index on a
+    tie. A candidate counts only if the normal approach speed computed from the particles'
+    velocities at the contact instant (linear in time between the snapshot and the end of
+    the step, as reported in the event) exceeds ``vmin`` too.
 
     Candidates whose bounding circles (``sbox``) are apart cannot touch during the step and
     are skipped before the exact narrow phase (most of the 3 × 3 cells' content: the cells are
@@ -302,98 +366,92 @@ def pair_candidates(vel, snap_vel, snap_time, clock, lo_x, lo_y, cell, rows, nbu
     already overlap at the start while either particle is passing through another: a cluster
     of parcels passing through each other would otherwise report its overlaps forever (one
     ``ghost`` slot per particle cannot hold every link of a cluster).
+
+    Half shell (``half``). A pair of moving particles is examined once, from the lower
+    sorted index k (:func:`pair_contact` is symmetric), and a contact it finds is kept for
+    the lower one directly and for the higher one in the chunk's list ``found_k``,
+    ``found_q``, ``found_t`` (nchunks, cap), merged after the parallel loop; targets
+    (deposits, ``sbox[q, 3] = 1``) are examined from every moving partner; with no
+    ``targets`` among the participants (a bool), the search starts at k + 1. This halves
+    the candidates and narrow phases. The result is the same as a full search (``half`` False:
+    every moving particle examines all its neighbours); returns False, having written
+    nothing usable, if a chunk found more than ``cap`` contacts: call again with ``half``
+    False. ``found_n`` (nchunks,) int64 is scratch.
     """
     m = cell_start[nbuckets]
-    for k in prange(m):
-        i = cell_items[k]
-        best_t[i] = np.inf
-        best_j[i] = -1
-        if sdat[k, 7] != 0.0 or sdat[k, 5] <= sdat[k, 4]:
-            continue                                   # deposits and unmoved particles
-        x0i = sdat[k, 0]
-        y0i = sdat[k, 1]
-        wix = sdat[k, 2]
-        wiy = sdat[k, 3]
-        ts_i = sdat[k, 4]
-        te_i = sdat[k, 5]
-        ri = sdat[k, 6]
-        cxi = sbox[k, 0]
-        cyi = sbox[k, 1]
-        rei = sbox[k, 2]
-        hm = 0.5 * (te_i - ts_i)
-        ix = int((x0i + wix * hm - lo_x) / cell)
-        iy = int((y0i + wiy * hm - lo_y) / cell)
-        bt = np.inf
-        bj = -1
-        # a neighbouring column (row) can hold a partner only if i's bounding circle comes
-        # within cell/2 (the largest reach of any participant) of the shared edge
-        near = (rei + 0.5 * cell) * (1.0 + 1e-6)
-        ex = cxi - (lo_x + ix * cell)
-        ey = cyi - (lo_y + iy * cell)
-        ox0 = -1 if ex <= near else 0
-        ox1 = 1 if cell - ex <= near else 0
-        oy0 = -1 if ey <= near else 0
-        oy1 = 1 if cell - ey <= near else 0
-        for ox in range(ox0, ox1 + 1):
-            c = cell_hash(ix + ox, iy, rows, nbuckets)
-            whole = c + oy0 >= 0 and c + oy1 + 1 <= nbuckets   # rows iy+oy0..iy+oy1: one
-            for part in range(1 if whole else oy1 - oy0 + 1):  # range, else (at the fold)
-                if whole:                                     # bucket by bucket
-                    q0 = cell_start[c + oy0]
-                    q1 = cell_start[c + oy1 + 1]
-                else:
-                    cj = cell_hash(ix + ox, iy + oy0 + part, rows, nbuckets)
-                    q0 = cell_start[cj]
-                    q1 = cell_start[cj + 1]
-                for q in range(q0, q1):
-                    if q == k:
-                        continue
-                    gx = sbox[q, 0] - cxi
-                    gy = sbox[q, 1] - cyi
-                    reach = (rei + sbox[q, 2]) * (1.0 + 1e-9)
-                    if gx * gx + gy * gy > reach * reach:
-                        continue                       # bounding circles apart
-                    dep = sdat[q, 7] != 0.0
-                    ta = max(ts_i, sdat[q, 4])
-                    tb = min(te_i, sdat[q, 5])
-                    if tb < ta:
-                        continue
-                    xi = x0i + wix * (ta - ts_i)
-                    yi = y0i + wiy * (ta - ts_i)
-                    wjx = sdat[q, 2]
-                    wjy = sdat[q, 3]
-                    if dep:
-                        xj = sdat[q, 0]
-                        yj = sdat[q, 1]
+    nchunks = (m + chunk - 1) // chunk
+    cap = found_k.shape[1]
+    below = not half or targets              # whether to scan the partners below k
+    for c in prange(nchunks):
+        nf = 0
+        for k in range(c * chunk, min(m, (c + 1) * chunk)):
+            i = cell_items[k]
+            best_t[i] = np.inf
+            best_j[i] = -1
+            if sbox[k, 3] != 0.0:
+                continue                               # targets do not search
+            cxi = sbox[k, 0]
+            cyi = sbox[k, 1]
+            rei = sbox[k, 2]
+            hm = 0.5 * (sdat[k, 5] - sdat[k, 4])
+            ix = int((sdat[k, 0] + sdat[k, 2] * hm - lo_x) / cell)
+            iy = int((sdat[k, 1] + sdat[k, 3] * hm - lo_y) / cell)
+            bt = np.inf
+            bj = -1
+            # a neighbouring column (row) can hold a partner only if i's bounding circle
+            # comes within cell/2 (the largest reach of any participant) of the shared edge
+            near = (rei + 0.5 * cell) * (1.0 + 1e-6)
+            ex = cxi - (lo_x + ix * cell)
+            ey = cyi - (lo_y + iy * cell)
+            ox0 = -1 if ex <= near else 0
+            ox1 = 1 if cell - ex <= near else 0
+            oy0 = -1 if ey <= near else 0
+            oy1 = 1 if cell - ey <= near else 0
+            for ox in range(ox0, ox1 + 1):
+                b = cell_hash(ix + ox, iy, rows, nbuckets)
+                whole = b + oy0 >= 0 and b + oy1 + 1 <= nbuckets  # rows iy+oy0..iy+oy1: one
+                for part in range(1 if whole else oy1 - oy0 + 1):  # range, else (at the
+                    if whole:                                     # fold) bucket by bucket
+                        q0 = cell_start[b + oy0]
+                        q1 = cell_start[b + oy1 + 1]
                     else:
-                        xj = sdat[q, 0] + wjx * (ta - sdat[q, 4])
-                        yj = sdat[q, 1] + wjy * (ta - sdat[q, 4])
-                    tau = first_contact_time(xi - xj, yi - yj, wix - wjx, wiy - wjy,
-                                             ri + sdat[q, 6], tb - ta, vmin)
-                    if tau < 0.0:
-                        continue
-                    tc = ta + tau
-                    j = cell_items[q]
-                    if ghost[i] == j or ghost[j] == i:
-                        continue                       # passing through each other
-                    if tau == 0.0 and (ghost[i] >= 0 or ghost[j] >= 0):
-                        continue                       # an overlap inside a pass-through
-                    if tc > bt or (tc == bt and j > bj):
-                        continue
-                    bx, by = _vel_at(i, tc, snap_vel, snap_time, vel, clock)
-                    dx = 0.0
-                    dy = 0.0
-                    if not dep:
-                        dx, dy = _vel_at(j, tc, snap_vel, snap_time, vel, clock)
-                    px = xi + wix * tau - (xj + wjx * tau)
-                    py = yi + wiy * tau - (yj + wjy * tau)
-                    pn = np.sqrt(px * px + py * py)
-                    if pn == 0.0 or -((bx - dx) * px + (by - dy) * py) / pn <= vmin:
-                        continue
-                    bt = tc
-                    bj = j
-        best_t[i] = bt
-        best_j[i] = bj
+                        bq = cell_hash(ix + ox, iy + oy0 + part, rows, nbuckets)
+                        q0 = cell_start[bq]
+                        q1 = cell_start[bq + 1]
+                    for q in range(q0 if below else max(q0, k + 1), q1):
+                        if q == k or (half and q < k and sbox[q, 3] == 0.0):
+                            continue                   # (a moving q below k examines the pair)
+                        j = cell_items[q]
+                        tc = pair_contact(k, q, i, j, sdat, sbox, vel, snap_vel, snap_time,
+                                          clock, ghost, vmin)
+                        if tc < 0.0:
+                            continue
+                        if tc < bt or (tc == bt and j < bj):
+                            bt = tc
+                            bj = j
+                        if half and sbox[q, 3] == 0.0:
+                            if nf < cap:
+                                found_k[c, nf] = k
+                                found_q[c, nf] = q
+                                found_t[c, nf] = tc
+                            nf += 1
+            best_t[i] = bt
+            best_j[i] = bj
+        found_n[c] = nf
+    if not half:
+        return True
+    for c in range(nchunks):
+        if found_n[c] > cap:
+            return False
+    for c in range(nchunks):                           # the higher particle of each pair
+        for f in range(found_n[c]):
+            i = cell_items[found_k[c, f]]
+            j = cell_items[found_q[c, f]]
+            tc = found_t[c, f]
+            if tc < best_t[j] or (tc == best_t[j] and i < best_j[j]):
+                best_t[j] = tc
+                best_j[j] = i
+    return True
 
 
 @njit(cache=True)

@@ -71,6 +71,9 @@ EVENT_DTYPE = np.dtype([("kind", "i1"), ("i", "i8"), ("j", "i8"), ("time", "f8")
 #: particle varies (crowded cells, walls, sub-steps), a static split leaves a thread idle.
 PAIR_CHUNK = 1024
 ADVANCE_CHUNK = 4
+#: Contacts one chunk of the half-shell pair search can hold for the merge (more: the chunk's
+#: step is searched again in full; see ``collisions.pair_candidates``).
+PAIR_FOUND = 512
 
 __all__ = ["TrackerOptions", "Tracker", "EVENT_DTYPE", "REBOUND", "STICK", "PASS", "EV_WALL",
            "EV_PAIR", "merge_walls"]
@@ -287,9 +290,14 @@ class Tracker:
         self.cell_start = np.zeros(self.cell_cap + 1, np.int64)
         self.best_t = np.zeros(n)
         self.best_j = np.full(n, -1, np.int64)
+        nchunks = (n + PAIR_CHUNK - 1) // PAIR_CHUNK   # contacts found per chunk of the
+        self.found_k = np.zeros((nchunks, PAIR_FOUND), np.int64)   # half-shell pair search
+        self.found_q = np.zeros((nchunks, PAIR_FOUND), np.int64)
+        self.found_t = np.zeros((nchunks, PAIR_FOUND))
+        self.found_n = np.zeros(nchunks, np.int64)
         self.sdat = np.zeros((n, 8))
         self.sbox = np.zeros((n, 4))
-        self.partial = np.zeros((64, 6))        # per-chunk reductions of ``participants``
+        self.partial = np.zeros((64, 7))        # per-chunk reductions of ``participants``
         self.end_pos = np.zeros((n, 2))         # end-of-step state of rewound particles
         self.end_vel = np.zeros((n, 2))
         self.end_time = np.zeros(n)
@@ -398,7 +406,7 @@ class Tracker:
         # end of the step cannot be met: its chord lies in the past) and deposited targets
         mask = self.mask
         mid = self.mid
-        count, chord, d_max, lo_x, lo_y, hi_y = participants(
+        count, chord, d_max, lo_x, lo_y, hi_y, targets = participants(
             ps.pos, self.snap_pos, ps.time, self.snap_time, ps.status, ps.diameter, ps.ghost, mask,
             mid, self.partial)
         if count < 2:
@@ -412,10 +420,13 @@ class Tracker:
         gather_chords(ps.pos, ps.time, ps.diameter, ps.status, self.snap_pos, self.snap_time,
                       self.cell_start, self.cell_items, nb, self.sdat, self.sbox)
         self.best_j[:] = -1
-        with numba.parallel_chunksize(PAIR_CHUNK):   # dynamic: crowded cells cost more
-            pair_candidates(ps.vel, self.snap_vel, self.snap_time, ps.time, lo[0], lo[1], cell,
-                            rows, nb, self.cell_start, self.cell_items, self.sdat, self.sbox,
-                            ps.ghost, self.best_t, self.best_j, float(self.prm[P_V_SLIDE]))
+        args = (ps.vel, self.snap_vel, self.snap_time, ps.time, lo[0], lo[1], cell, rows, nb,
+                self.cell_start, self.cell_items, self.sdat, self.sbox, ps.ghost, self.best_t,
+                self.best_j, float(self.prm[P_V_SLIDE]), PAIR_CHUNK, self.found_k,
+                self.found_q, self.found_t, self.found_n)
+        with numba.parallel_chunksize(1):      # chunks handed out one by one: crowded cells
+            if not pair_candidates(*args, True, targets > 0):   # cost more (dynamic)
+                pair_candidates(*args, False, True)  # a chunk found > PAIR_FOUND contacts
         return resolve_pairs(ps.pos, ps.vel, ps.time, ps.status, self.snap_pos, self.snap_vel,
                              self.snap_time, self.best_t, self.best_j, self.ev_kind,
                              self.ev_other, self.end_pos, self.end_vel, self.end_time)
