@@ -222,9 +222,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="Dask scheduler, e.g. tcp://127.0.0.1:8786 (needs valvedep[dask])")
     p.add_argument("--out", default=None, help="sweep folder (default ./valvedep-out/CASE-sweep), "
-                                               "with the checkpoint.h5 of the sweep")
+                                               "with the sweep-checkpoint.h5 of the sweep")
     p.add_argument("--resume", action="store_true",
-                   help="continue from the folder's checkpoint.h5: skip its completed points "
+                   help="continue from the folder's sweep-checkpoint.h5: skip its completed points "
                         "(without --resume the sweep starts afresh and replaces the checkpoint)")
     p.add_argument("--checkpoint-interval", default=None, metavar="SECONDS",
                    help="least wall time between checkpoint writes as points finish, e.g. 30 or "

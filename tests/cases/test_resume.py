@@ -70,8 +70,145 @@ def test_a_checkpoint_of_another_state_layout_is_not_resumed(tmp_path):
     from valvedep.cases.checkpoint import Checkpointer, state_layout
     case = tiny()
     ck = Checkpointer(tmp_path, case, 0.0)
-    ck.callback(0, 0)({"window": 3, "injected": 10, "stats": {}, "weight": np.ones(3)})
-    assert ck.stored_pass() == (0, 0) and ck.load(0, 0)["window"] == 3
+    ck.callback(0, 0, 3e-6)({"window": 3, "injected": 10, "stats": {}, "weight": np.ones(3)})
+    assert ck.stored_pass() == (0, 0) and ck.load(0, 0, 3e-6)["window"] == 3
     with h5py.File(tmp_path / "checkpoint.h5", "r+") as f:
         f.attrs["key"] = f.attrs["key"].replace(state_layout(), "00000000")
-    assert ck.stored_pass() is None and ck.load(0, 0) is None
+    assert ck.stored_pass() is None and ck.load(0, 0, 3e-6) is None
+
+
+# --- what may change between the interrupted run and --resume ---------------------------------
+NUM = {"particles": 300, "seed": 7, "checkpoint_interval": 0}
+# every post-processing key of [output], far from its default
+POST = {"packing_fraction": 0.3, "critical_fraction": 0.2, "horizon_h": 10.0, "spool_force": "5 N"}
+DROP = {"seconds", "timings", "out_dir", "flow_cached", "resumed_from_window"}
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    """One flow cache for the in-process tests below (entries are keyed by the flow state)."""
+    path = tmp_path_factory.mktemp("cache")
+    old = os.environ.get("VALVEDEP_CACHE")
+    os.environ["VALVEDEP_CACHE"] = str(path)
+    yield path
+    if old is None:
+        os.environ.pop("VALVEDEP_CACHE")
+    else:
+        os.environ["VALVEDEP_CACHE"] = old
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory, cache):
+    from tinycase import tiny
+    from valvedep.cases.runner import run_case
+    out = tmp_path_factory.mktemp("uninterrupted")
+    return run_case(tiny(numerics=NUM), out_dir=out), out
+
+
+def _interrupt(case, out, monkeypatch, at_epoch: int = 0, at_window: int = 2) -> None:
+    """Run ``case`` into ``out`` and stop it (KeyboardInterrupt, as a kill) right after the
+    checkpoint of window ``at_window`` of epoch ``at_epoch`` is written."""
+    from valvedep.cases.checkpoint import Checkpointer
+    from valvedep.cases.runner import run_case
+    real = Checkpointer.callback
+
+    def callback(self, epoch, iteration, gap):
+        write = real(self, epoch, iteration, gap)
+
+        def interrupting(state):
+            write(state)
+            if epoch == at_epoch and state["window"] >= at_window:
+                raise KeyboardInterrupt
+        return interrupting
+    with monkeypatch.context() as m:
+        m.setattr(Checkpointer, "callback", callback)
+        with pytest.raises(KeyboardInterrupt):
+            run_case(case, out_dir=out)
+    assert not (out / "summary.json").exists()
+    with h5py.File(out / "checkpoint.h5", "r") as f:
+        assert int(f.attrs["window"]) == at_window
+
+
+def _physics(summary: dict) -> dict:
+    return {k: v for k, v in summary.items() if k not in DROP}
+
+
+def _same_arrays(a, b) -> None:
+    with h5py.File(a / "results.h5") as f, h5py.File(b / "results.h5") as g:
+        for name in ("particles/fate_pos", "particles/status", "particles/weight", "events/time",
+                     "deposition/volume"):
+            assert np.array_equal(f[name][:], g[name][:], equal_nan=True), name
+
+
+def test_a_resume_with_another_checkpoint_interval_folder_and_figures_resumes(
+        tmp_path, monkeypatch, uninterrupted):
+    """numerics.checkpoint_interval, output.dir and output.figures do not change the loop
+    state: a run resumed with other values continues from its checkpoint and ends equal to
+    an uninterrupted run."""
+    from tinycase import tiny
+    from valvedep.cases.runner import run_case
+    full, full_out = uninterrupted
+    out = tmp_path / "cut"
+    _interrupt(tiny(numerics=NUM), out, monkeypatch)
+    other = tiny(numerics={**NUM, "checkpoint_interval": 3600.0},
+                 output={"dir": str(tmp_path / "elsewhere"), "figures": True})
+    resumed = run_case(other, out_dir=out, resume=True)
+    assert full["resumed_from_window"] is None and resumed["resumed_from_window"] == 2
+    assert _physics(resumed) == _physics(full)
+    _same_arrays(full_out, out)
+    assert not (out / "checkpoint.h5").exists() and (out / "trajectories.png").is_file()
+
+
+def test_a_resume_with_other_post_processing_equals_a_fresh_run_with_it(
+        tmp_path, monkeypatch, uninterrupted):
+    """The packing fraction and the risk settings are applied after the loop: a run resumed
+    with other values continues from its checkpoint and ends equal to a fresh run with them."""
+    from tinycase import tiny
+    from valvedep.cases.runner import run_case
+    out = tmp_path / "cut"
+    _interrupt(tiny(numerics=NUM), out, monkeypatch)
+    changed = tiny(numerics=NUM, output=POST)
+    fresh = run_case(changed, out_dir=tmp_path / "fresh")
+    resumed = run_case(changed, out_dir=out, resume=True)
+    assert fresh["resumed_from_window"] is None and resumed["resumed_from_window"] == 2
+    assert _physics(resumed) == _physics(fresh)
+    _same_arrays(tmp_path / "fresh", out)
+    with h5py.File(tmp_path / "fresh" / "results.h5") as f, h5py.File(out / "results.h5") as g:
+        assert np.array_equal(f["deposition/thickness"][:], g["deposition/thickness"][:])
+    # the settings do change the results: the resumed run did not keep the old ones
+    full, _ = uninterrupted
+    assert resumed["deposited"] == full["deposited"]
+    for key in ("obliteration_time_h", "max_obliteration_rate_per_h", "force_time_h",
+                "force_at_horizon_N", "time_to_stick_h"):
+        assert resumed["risk"][key] != full["risk"][key], key
+
+
+def test_a_feedback_epoch_checkpoint_of_another_gap_is_not_resumed(tmp_path, monkeypatch, cache):
+    """With deposit feedback the packing fraction sets the next epoch's gap, so a checkpoint of
+    epoch 1 taken with another packing fraction holds another gap's state: it is not resumed
+    (the gap is part of the pass key), and the run equals a fresh one; with the same packing
+    fraction (and another checkpoint interval) epoch 1 resumes."""
+    from tinycase import tiny
+    from valvedep.cases.runner import run_case
+    feedback = {"physics": {"feedback_epochs": 1, "epoch_hours": 0.0005},
+                "colloid": {"concentration": "1 mg/L"}}
+    num = {**NUM, "particles": 150}
+    case = tiny(numerics=num, **feedback)
+    # (a long interval: the resumed run must not replace the checkpoint while it redoes epoch 0)
+    changed = tiny(numerics={**num, "checkpoint_interval": 3600.0},
+                   output={"packing_fraction": 0.3}, **feedback)
+    full = run_case(case, out_dir=tmp_path / "full")
+    fresh = run_case(changed, out_dir=tmp_path / "fresh")
+    assert len(full["epochs"]) == len(fresh["epochs"]) == 2
+    assert fresh["epochs"][1]["gap_m"] != full["epochs"][1]["gap_m"]
+
+    _interrupt(case, tmp_path / "cut", monkeypatch, at_epoch=1)
+    resumed = run_case(changed, out_dir=tmp_path / "cut", resume=True)
+    assert resumed["resumed_from_window"] is None
+    assert _physics(resumed) == _physics(fresh)
+
+    _interrupt(case, tmp_path / "cut2", monkeypatch, at_epoch=1)
+    resumed = run_case(tiny(numerics={**num, "checkpoint_interval": 3600.0}, **feedback),
+                       out_dir=tmp_path / "cut2", resume=True)
+    assert resumed["resumed_from_window"] == 2
+    assert _physics(resumed) == _physics(full)

@@ -187,8 +187,8 @@ def _counting(monkeypatch, fail_on=None, interrupt_after=None):
 
 
 def _stored(out):
-    """(completed point ids, failed point ids) of DIR/checkpoint.h5."""
-    with h5py.File(out / "checkpoint.h5") as f:
+    """(completed point ids, failed point ids) of DIR/sweep-checkpoint.h5."""
+    with h5py.File(out / "sweep-checkpoint.h5") as f:
         return ([x.decode() for x in f["done/id"][()]], [x.decode() for x in f["failed/id"][()]])
 
 
@@ -226,7 +226,7 @@ def test_resuming_another_sweep_names_what_differs(tmp_path, monkeypatch, change
     _counting(monkeypatch, interrupt_after=1)
     with pytest.raises(KeyboardInterrupt):
         run_sweep(small(), build_axes(small(), axes), tmp_path, figures=False)
-    before = (tmp_path / "checkpoint.h5").read_bytes()
+    before = (tmp_path / "sweep-checkpoint.h5").read_bytes()
     calls = _counting(monkeypatch)
     case = change.get("case", small())
     with pytest.raises(ValvedepError) as err:
@@ -235,7 +235,7 @@ def test_resuming_another_sweep_names_what_differs(tmp_path, monkeypatch, change
     assert calls == [] and "different sweep" in str(err.value) and "\n" not in str(err.value)
     for w in words:
         assert w in str(err.value), str(err.value)
-    assert (tmp_path / "checkpoint.h5").read_bytes() == before     # left as it was
+    assert (tmp_path / "sweep-checkpoint.h5").read_bytes() == before     # left as it was
 
 
 def test_the_checkpoint_interval_decides_when_points_are_written(tmp_path, monkeypatch):
@@ -272,7 +272,7 @@ def test_failed_points_are_reported_kept_out_and_retried(tmp_path, monkeypatch):
     assert rows[1]["deposition_rate_kg_per_h"] == "" and rows[0]["deposition_rate_kg_per_h"] != ""
     done, failed = _stored(tmp_path)
     assert len(done) == 2 and failed == [rows[1]["point_id"]]
-    with h5py.File(tmp_path / "checkpoint.h5") as f:
+    with h5py.File(tmp_path / "sweep-checkpoint.h5") as f:
         assert "synthetic failure" in f["failed/message"][0].decode()
     calls = _counting(monkeypatch)
     res = run_sweep(small(), axes, tmp_path, figures=False, resume=True)
@@ -314,4 +314,4 @@ def test_scheduler_without_dask_is_a_clear_error(monkeypatch, tmp_path):
     with pytest.raises(ValvedepError, match=r"valvedep\[dask\]"):
         run_sweep(small(), build_axes(small(), ["fuel.temperature=100"]), tmp_path,
                   scheduler="tcp://127.0.0.1:8786", figures=False)
-    assert not (tmp_path / "checkpoint.h5").exists()     # a sweep that cannot start writes nothing
+    assert not (tmp_path / "sweep-checkpoint.h5").exists()  # a sweep that cannot start writes nothing

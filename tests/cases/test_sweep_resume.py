@@ -101,7 +101,7 @@ def test_sigkill_then_resume_equals_an_uninterrupted_sweep(tmp_path, cache, unin
     try:
         deadline, done = time.time() + 120, -1
         while time.time() < deadline and proc.poll() is None:
-            done = _completed(out / "checkpoint.h5")
+            done = _completed(out / "sweep-checkpoint.h5")
             if done >= 1:
                 break
             time.sleep(0.01)
@@ -117,15 +117,16 @@ def test_sigkill_then_resume_equals_an_uninterrupted_sweep(tmp_path, cache, unin
     finally:
         if _live_members(proc.pid):
             os.killpg(proc.pid, signal.SIGKILL)
-    stored = _completed(out / "checkpoint.h5")
+    stored = _completed(out / "sweep-checkpoint.h5")
     assert stored >= done
 
     resumed = _sweep(args + ["--resume", "--json"])
     stdout, stderr = resumed.communicate(timeout=300)
     assert resumed.returncode == 0, stderr
-    assert f"resuming from {out / 'checkpoint.h5'}: {stored} of {N_SLOW} points completed" in stderr
+    assert (f"resuming from {out / 'sweep-checkpoint.h5'}: {stored} of {N_SLOW} points completed"
+            in stderr)
     assert f"({N_SLOW - stored} run now, {stored} from the checkpoint" in stdout
-    assert _completed(out / "checkpoint.h5") == N_SLOW
+    assert _completed(out / "sweep-checkpoint.h5") == N_SLOW
 
     def rows(path):
         drop = set(sw.TIMING_COLUMNS)
@@ -159,7 +160,7 @@ def fast_sweep(_finished, tmp_path):
     import shutil
     args, folder = _finished
     shutil.copytree(folder, tmp_path / "s")
-    return args + ["--out", str(tmp_path / "s")], tmp_path / "s" / "checkpoint.h5"
+    return args + ["--out", str(tmp_path / "s")], tmp_path / "s" / "sweep-checkpoint.h5"
 
 
 def _one_line(capsys):
@@ -215,7 +216,7 @@ def test_resume_without_a_checkpoint_starts_from_scratch(tmp_path, cache, capsys
     assert main(["sweep", str(case), "--set", "colloid.concentration=1e-4", "--out",
                  str(tmp_path / "s"), "--resume"]) == 0
     assert "resuming from scratch: no sweep checkpoint in" in capsys.readouterr().err
-    assert _completed(tmp_path / "s" / "checkpoint.h5") == 1
+    assert _completed(tmp_path / "s" / "sweep-checkpoint.h5") == 1
 
 
 @pytest.mark.parametrize("value, words", [("-1", ">= 0"), ("3 kg", "unit of time"),
@@ -224,7 +225,7 @@ def test_a_bad_checkpoint_interval_is_one_line(tmp_path, capsys, value, words):
     rc = main(["sweep", "servo-land", "--set", "fuel.temperature=60", "--out", str(tmp_path / "s"),
                "--checkpoint-interval", value])
     assert rc == 2 and words in _one_line(capsys)
-    assert not (tmp_path / "s" / "checkpoint.h5").exists()
+    assert not (tmp_path / "s" / "sweep-checkpoint.h5").exists()
 
 
 # --- the file under its final name is complete --------------------------------------------------
@@ -258,7 +259,7 @@ def test_replacing_writes_a_temporary_file_flushes_and_renames(tmp_path, monkeyp
 def test_an_interrupted_checkpoint_write_keeps_the_previous_checkpoint(tmp_path, monkeypatch):
     ckpt = ck.SweepCheckpoint(tmp_path, {"axes": "a=1,2"}, 0)
     ckpt.write(2, [("id0", 0, 11, {"x": 1.5})], [("id1", 1, 12, "it failed")])
-    before = (tmp_path / "checkpoint.h5").read_bytes()
+    before = (tmp_path / "sweep-checkpoint.h5").read_bytes()
     calls = []
 
     def interrupted(summary):
@@ -269,8 +270,99 @@ def test_an_interrupted_checkpoint_write_keeps_the_previous_checkpoint(tmp_path,
     monkeypatch.setattr(ck, "_summary_json", interrupted)
     with pytest.raises(KeyboardInterrupt):
         ckpt.write(2, [("id0", 0, 11, {"x": 1.5}), ("id1", 1, 12, {"x": 2.5})], [])
-    assert (tmp_path / "checkpoint.h5").read_bytes() == before
-    assert [p.name for p in tmp_path.iterdir()] == ["checkpoint.h5"]
+    assert (tmp_path / "sweep-checkpoint.h5").read_bytes() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["sweep-checkpoint.h5"]
     monkeypatch.undo()
     done, failed = ckpt.read()
     assert done == {"id0": (11, {"x": 1.5})} and failed == {"id1": (12, "it failed")}
+
+
+# --- a run and a sweep in one folder ------------------------------------------------------------
+RUN = {"particles": 300, "seed": 7, "checkpoint_interval": 0}
+
+
+def _run_case_file(tmp_path) -> str:
+    path = tmp_path / "run.toml"
+    path.write_text(tiny_toml("tiny", numerics=RUN))
+    return str(path)
+
+
+def _interrupted_run(monkeypatch, args) -> None:
+    """``valvedep run ARGS`` stopped (Ctrl-C) once its checkpoint holds window 2."""
+    real = ck.Checkpointer._write
+
+    def write(self, key, state):
+        real(self, key, state)
+        if state["window"] >= 2:
+            raise KeyboardInterrupt
+    with monkeypatch.context() as m:
+        m.setattr(ck.Checkpointer, "_write", write)
+        assert main(["run", *args, "--quiet"]) == 130
+
+
+def test_a_run_and_a_sweep_in_one_folder_keep_their_own_checkpoints(fast_sweep, tmp_path,
+                                                                    monkeypatch, capsys):
+    import json
+    args, sweep_ckpt = fast_sweep
+    folder = sweep_ckpt.parent
+    run = [_run_case_file(tmp_path), "--out", str(folder)]
+    run_ckpt = folder / "checkpoint.h5"
+    sweep_bytes = sweep_ckpt.read_bytes()
+    _interrupted_run(monkeypatch, run)
+    assert ck.checkpoint_kind(run_ckpt) == "run" and sweep_ckpt.read_bytes() == sweep_bytes
+    run_bytes = run_ckpt.read_bytes()
+    capsys.readouterr()
+    assert main(args + ["--resume"]) == 0                 # the sweep resumes from its own
+    assert "(0 run now, 2 from the checkpoint" in capsys.readouterr().out
+    assert run_ckpt.read_bytes() == run_bytes and sweep_ckpt.read_bytes() == sweep_bytes
+    assert main(args) == 0                                # and a fresh sweep replaces only its own
+    assert run_ckpt.read_bytes() == run_bytes and ck.checkpoint_kind(sweep_ckpt) == "sweep"
+    sweep_bytes = sweep_ckpt.read_bytes()
+    capsys.readouterr()
+    assert main(["run", *run, "--resume", "--quiet", "--json"]) == 0    # the run from its own
+    summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert summary["resumed_from_window"] == 2
+    assert not run_ckpt.exists() and sweep_ckpt.read_bytes() == sweep_bytes
+    assert (folder / "results.h5").is_file() and (folder / "sweep.csv").is_file()
+
+
+def test_a_sweep_checkpoint_under_the_old_name_resumes_and_a_run_never_overwrites_it(
+        fast_sweep, tmp_path, capsys):
+    """Earlier versions kept the sweep's checkpoint in checkpoint.h5: a sweep resumes from it
+    (then moves to sweep-checkpoint.h5); a run refuses to start over it, in one line."""
+    args, sweep_ckpt = fast_sweep
+    folder = sweep_ckpt.parent
+    old = folder / "checkpoint.h5"
+    sweep_ckpt.rename(old)
+    before = old.read_bytes()
+    run = ["run", _run_case_file(tmp_path), "--out", str(folder), "--quiet"]
+    capsys.readouterr()
+    assert main(run) == 2
+    err = _one_line(capsys)
+    assert str(old) in err and "'valvedep sweep'" in err and "sweep-checkpoint.h5" in err
+    assert old.read_bytes() == before and not (folder / "results.h5").exists()
+    assert main([a for a in args if a != "--quiet"] + ["--resume"]) == 0
+    captured = capsys.readouterr()
+    assert f"resuming from {old}: 2 of 2 points completed" in captured.err
+    assert "(0 run now, 2 from the checkpoint" in captured.out
+    assert not old.exists() and ck.checkpoint_kind(sweep_ckpt) == "sweep"
+    assert _completed(sweep_ckpt) == 2
+    assert main(run) == 0 and (folder / "results.h5").is_file()      # now the run may start
+    assert ck.checkpoint_kind(sweep_ckpt) == "sweep"
+
+
+def test_a_run_checkpoint_is_never_read_nor_touched_by_a_sweep(fast_sweep, tmp_path, capsys):
+    args, sweep_ckpt = fast_sweep
+    folder = sweep_ckpt.parent
+    sweep_ckpt.unlink()
+    run_ckpt = folder / "checkpoint.h5"
+    writer = ck.Checkpointer(folder, tiny(numerics=RUN), 0.0)
+    writer.callback(0, 0, 3e-6)({"window": 3, "injected": 10, "stats": {}, "weight": np.ones(3)})
+    before = run_ckpt.read_bytes()
+    capsys.readouterr()
+    assert main([a for a in args if a != "--quiet"] + ["--resume"]) == 0
+    captured = capsys.readouterr()
+    assert "resuming from scratch: no sweep checkpoint in" in captured.err
+    assert "(2 run now, 0 from the checkpoint" in captured.out
+    assert main(args) == 0
+    assert run_ckpt.read_bytes() == before and _completed(sweep_ckpt) == 2

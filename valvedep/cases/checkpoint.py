@@ -1,17 +1,26 @@
 """Checkpoints of a running case or sweep, in HDF5, atomically replaced (:func:`replacing`).
 
-Runs (:class:`Checkpointer`)
-    A checkpoint holds the state of one tracking pass (epoch, two-way iteration) after a
-    window, under a key that also fixes the case, the parcel count and the seed; ``valvedep run
-    --resume`` recomputes everything deterministic before that pass (mesh, cached flow,
-    injection from the seed) and continues the pass from the stored window, so the final
-    results are identical to an uninterrupted run. A completed run removes its checkpoint.
-Sweeps (:class:`SweepCheckpoint`)
+Runs (:class:`Checkpointer`, ``DIR/checkpoint.h5``)
+    A checkpoint holds the state of one tracking pass (epoch, two-way iteration, gap) after a
+    window, under a key (:func:`case_key`) that also fixes every case key the loop state
+    depends on, the parcel count and the seed; ``valvedep run --resume`` recomputes everything
+    deterministic before that pass (mesh, cached flow, injection from the seed) and continues
+    the pass from the stored window, so the final results are identical to an uninterrupted
+    run. Keys that cannot change the loop state (:data:`LOOP_NEUTRAL`: checkpoint interval,
+    output folder, figures, the post-processing of the deposits) may change between the
+    interrupted run and ``--resume``. A completed run removes its checkpoint.
+Sweeps (:class:`SweepCheckpoint`, ``DIR/sweep-checkpoint.h5``)
     A checkpoint holds the sweep's fingerprint and its finished points: the completed ones
     with their summaries, the failed ones with their messages. ``valvedep sweep --resume``
     skips the completed points and runs the others (the failed ones again); since every point
     is a deterministic function of its case and seed, the results equal an uninterrupted
     sweep's. The checkpoint stays after the sweep ends.
+One folder, both kinds
+    The two have their own names, so a run and a sweep with the same ``--out`` never replace
+    each other's checkpoint. Earlier versions kept the sweep's in ``checkpoint.h5`` too: a sweep
+    still resumes from such a file when it is a sweep checkpoint (attribute ``kind``), and
+    removes it once its own checkpoint is written; a run refuses to start over one
+    (:class:`~valvedep.errors.CheckpointError`) rather than overwrite it.
 """
 
 from __future__ import annotations
@@ -27,14 +36,50 @@ import numpy as np
 from ..errors import CheckpointError
 from .results import replacing
 
+#: The checkpoint of ``valvedep run`` in its output folder.
 CHECKPOINT_NAME = "checkpoint.h5"
+#: The checkpoint of ``valvedep sweep`` in its folder (before: :data:`CHECKPOINT_NAME` too).
+SWEEP_CHECKPOINT_NAME = "sweep-checkpoint.h5"
+SWEEP_KIND = "valvedep sweep checkpoint"
+
+#: Case keys that cannot change the loop state a run checkpoint holds, left out of
+#: :func:`case_key`: how often to checkpoint, where the files go, whether figures are drawn
+#: (the trajectories of the figure are tracked apart, after the loop), and the
+#: post-processing of the deposits, which ``run_case`` recomputes after the loop from the
+#: (restored) state. In deposit-feedback epochs the post-processing sets the next epoch's
+#: gap; that gap is part of the key of every pass (:meth:`Checkpointer.callback`).
+LOOP_NEUTRAL = {"numerics": ("checkpoint_interval",),
+                "output": ("dir", "figures", "packing_fraction", "critical_fraction",
+                           "horizon_h", "spool_force")}
 
 
 def case_key(case) -> str:
+    """A hash of the case keys the loop state of a run depends on (all but :data:`LOOP_NEUTRAL`)."""
     doc = {f: asdict(getattr(case, f)) for f in ("geometry", "drive", "fuel", "colloid", "debris",
                                                  "physics", "numerics", "output")}
+    for section, names in LOOP_NEUTRAL.items():
+        for name in names:
+            del doc[section][name]
     doc["name"] = case.name
     return hashlib.sha256(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()[:24]
+
+
+def checkpoint_kind(path) -> str | None:
+    """What ``path`` holds: ``"run"``, ``"sweep"``, ``"other"`` (not a valvedep checkpoint, or
+    unreadable) or None (no such file)."""
+    import h5py
+    path = Path(path)
+    if not path.is_file():
+        return None
+    try:
+        with h5py.File(path, "r") as f:
+            if f.attrs.get("kind") == SWEEP_KIND:
+                return "sweep"
+            if "key" in f.attrs:
+                return "run"
+    except (OSError, ValueError, TypeError):
+        pass
+    return "other"
 
 
 def state_layout() -> str:
@@ -49,16 +94,32 @@ def state_layout() -> str:
 
 
 class Checkpointer:
-    """Writes the loop state every ``interval`` seconds of wall time (0: every window)."""
+    """Writes the loop state every ``interval`` seconds of wall time (0: every window).
+
+    Raises :class:`CheckpointError` when ``folder/checkpoint.h5`` is a sweep's checkpoint
+    (written by an earlier version): the run would replace it.
+    """
 
     def __init__(self, folder: Path, case, interval: float):
         self.path = Path(folder) / CHECKPOINT_NAME
+        if checkpoint_kind(self.path) == "sweep":
+            raise CheckpointError(
+                f"{self.path} is the checkpoint of a 'valvedep sweep' (an earlier valvedep kept "
+                f"it under this name), which this run would overwrite; give the run another "
+                f"--out folder, or resume the sweep first (it moves its checkpoint to "
+                f"{SWEEP_CHECKPOINT_NAME})")
         self.base = f"{case_key(case)}-{state_layout()}"
         self.interval = interval
         self._last = time.monotonic()
 
-    def callback(self, epoch: int, iteration: int):
-        key = f"{self.base}:{epoch}:{iteration}"
+    def _key(self, epoch: int, iteration: int, gap: float) -> str:
+        # the gap (exact, hex) of the pass: a feedback epoch's gap follows from the
+        # post-processing of the epoch before, which the case key leaves out
+        return f"{self.base}:{epoch}:{iteration}:{float(gap).hex()}"
+
+    def callback(self, epoch: int, iteration: int, gap: float):
+        """The ``checkpoint`` function of one pass: epoch, two-way iteration, gap (m)."""
+        key = self._key(epoch, iteration, gap)
 
         def write(state: dict) -> None:
             now = time.monotonic()
@@ -80,12 +141,12 @@ class Checkpointer:
                 if isinstance(value, np.ndarray):
                     f.create_dataset(name, data=value)
 
-    def load(self, epoch: int, iteration: int) -> dict | None:
+    def load(self, epoch: int, iteration: int, gap: float) -> dict | None:
         """The stored state of this pass, or None."""
         import h5py
         if not self.path.is_file():
             return None
-        key = f"{self.base}:{epoch}:{iteration}"
+        key = self._key(epoch, iteration, gap)
         with h5py.File(self.path, "r") as f:
             if f.attrs.get("key") != key:
                 return None
@@ -102,24 +163,23 @@ class Checkpointer:
             return None
         with h5py.File(self.path, "r") as f:
             key = str(f.attrs.get("key", ""))
-        base, _, rest = key.partition(":")
-        if base != self.base:
+        parts = key.split(":")
+        if len(parts) != 4 or parts[0] != self.base:
             return None
-        epoch, _, iteration = rest.partition(":")
-        return int(epoch), int(iteration)
+        return int(parts[1]), int(parts[2])
 
     def remove(self) -> None:
+        """Remove the run's checkpoint (never a sweep's)."""
+        if checkpoint_kind(self.path) == "sweep":
+            return
         try:
             self.path.unlink()
         except FileNotFoundError:
             pass
 
 
-SWEEP_KIND = "valvedep sweep checkpoint"
-
-
 class SweepCheckpoint:
-    """The finished points of one sweep in ``folder/checkpoint.h5``.
+    """The finished points of one sweep in ``folder/sweep-checkpoint.h5``.
 
     Layout: attributes ``kind`` (:data:`SWEEP_KIND`), ``fingerprint`` (JSON object: what makes
     two sweeps the same, e.g. case hash, axes, base seed, parcels, version) and ``points``
@@ -129,13 +189,26 @@ class SweepCheckpoint:
 
     ``interval`` is the least wall time in seconds between two writes of :meth:`maybe_write`
     (0: every call); :meth:`write` always writes.
+
+    A sweep checkpoint of an earlier version, ``folder/checkpoint.h5`` with attribute ``kind``,
+    is read when there is no ``sweep-checkpoint.h5`` (:meth:`stored_path`) and removed by the
+    first :meth:`write`; a run's checkpoint under that name is never read nor touched.
     """
 
     def __init__(self, folder, fingerprint: dict, interval: float):
-        self.path = Path(folder) / CHECKPOINT_NAME
+        self.path = Path(folder) / SWEEP_CHECKPOINT_NAME
+        self.legacy = Path(folder) / CHECKPOINT_NAME
         self.fingerprint = {str(k): v for k, v in fingerprint.items()}
         self.interval = float(interval)
         self._last = time.monotonic()
+        self._legacy_done = False
+
+    def stored_path(self) -> Path | None:
+        """The file :meth:`read` reads: ``sweep-checkpoint.h5`` if it exists, else a sweep
+        checkpoint of an earlier version in ``checkpoint.h5``, else None."""
+        if self.path.exists():
+            return self.path
+        return self.legacy if checkpoint_kind(self.legacy) == "sweep" else None
 
     # --- reading --------------------------------------------------------------------------
     def read(self) -> tuple[dict, dict] | None:
@@ -146,11 +219,12 @@ class SweepCheckpoint:
         belongs to another sweep, naming what differs.
         """
         import h5py
-        if not self.path.exists():
+        path = self.stored_path()
+        if path is None:
             return None
-        where = str(self.path)
+        where = str(path)
         try:
-            with h5py.File(self.path, "r") as f:
+            with h5py.File(path, "r") as f:
                 kind = f.attrs.get("kind")
                 if kind != SWEEP_KIND:
                     what = ("a checkpoint of 'valvedep run'" if "key" in f.attrs
@@ -158,7 +232,7 @@ class SweepCheckpoint:
                     raise CheckpointError(f"--resume: {where} is {what}; give the sweep its own "
                                           f"--out folder, or run without --resume to start afresh")
                 stored = json.loads(f.attrs["fingerprint"])
-                self._compare(stored)
+                self._compare(stored, where)
                 done = {pid: (int(seed), json.loads(text)) for pid, seed, text in
                         zip(_strings(f["done/id"]), f["done/seed"][()], _strings(f["done/summary"]))}
                 failed = {pid: (int(seed), msg) for pid, seed, msg in
@@ -173,11 +247,11 @@ class SweepCheckpoint:
                                   f"the sweep afresh") from None
         return done, failed
 
-    def _compare(self, stored: dict) -> None:
+    def _compare(self, stored: dict, where: str) -> None:
         diffs = [f"{k} (checkpoint: {_short(stored.get(k))}; now: {_short(v)})"
                  for k, v in self.fingerprint.items() if stored.get(k) != v]
         if diffs:
-            raise CheckpointError(f"--resume: {self.path} holds a different sweep, which differs "
+            raise CheckpointError(f"--resume: {where} holds a different sweep, which differs "
                                   f"in {', '.join(diffs)}; run without --resume to start this "
                                   f"sweep afresh (it replaces the checkpoint)")
 
@@ -210,6 +284,15 @@ class SweepCheckpoint:
                 values = [_summary_json(r[3]) if name == "done" else str(r[3]) for r in rows]
                 g.create_dataset(last, data=np.array(values, dtype=object), dtype=text)
         self._last = time.monotonic()
+        if not self._legacy_done:
+            # this sweep's points now live under its own name: an earlier version's sweep
+            # checkpoint in checkpoint.h5 (read by a resume, or replaced by a fresh start) goes
+            if checkpoint_kind(self.legacy) == "sweep":
+                try:
+                    self.legacy.unlink()
+                except OSError:
+                    pass          # left: a resume reads sweep-checkpoint.h5 first anyway
+            self._legacy_done = True
 
 
 def _strings(dataset) -> list[str]:

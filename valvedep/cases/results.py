@@ -2,7 +2,9 @@
 
 Every file is written through :func:`replacing`: under a temporary name in the same folder,
 flushed to disk and renamed when complete, so an interrupted run (even by SIGKILL or a power
-cut) never leaves a truncated file where a complete one is expected.
+cut) never leaves a truncated file where a complete one is expected. What a SIGKILL does
+leave, the temporary file, :func:`clean_stale_temps` removes when the next run or sweep
+starts in that folder.
 
 ``results.h5`` layout (SI units; attributes in brackets):
 
@@ -25,6 +27,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -35,8 +38,67 @@ from ..errors import InputError
 from ..report import _jsonable
 
 
+#: The temporary name of :func:`replacing`: ``.NAME.valvedep-PID.tmpSUFFIX`` next to ``NAME``
+#: (``.results.h5.valvedep-4242.tmp.h5``): hidden, marked as ours, the writer's process id,
+#: and the final name's suffix last (h5py, meshio and numpy pick the format by it).
+_TMP_NAME = re.compile(r"^\.(?P<name>.+)\.valvedep-(?P<pid>[0-9]{1,10})\.tmp(?P<suffix>.*)$")
+
+
 def _tmp(path: Path) -> Path:
-    return path.with_name(f".{path.name}.{os.getpid()}.tmp{path.suffix}")
+    return path.with_name(f".{path.name}.valvedep-{os.getpid()}.tmp{path.suffix}")
+
+
+def _writer_pid(name: str) -> int | None:
+    """The process id in a temporary name of :func:`replacing`, or None for any other name."""
+    m = _TMP_NAME.match(name)
+    if m is None or m["suffix"] != Path(m["name"]).suffix:
+        return None
+    return int(m["pid"])
+
+
+def _process_alive(pid: int) -> bool:
+    """Whether a process ``pid`` runs on this machine (True when that cannot be known)."""
+    if pid == os.getpid():
+        return True
+    if os.name != "posix":
+        return True           # no harmless probe (os.kill would end the process): keep the file
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (OverflowError, ValueError):
+        return False          # not a process id at all
+    except OSError:
+        return True           # it exists, owned by someone else (EPERM)
+    return True
+
+
+def clean_stale_temps(folder) -> list[Path]:
+    """Remove the temporary files of :func:`replacing` in ``folder`` whose writer is gone.
+
+    A process killed (SIGKILL, power cut) inside a :func:`replacing` block leaves its temporary
+    file behind. Only regular files whose name is exactly :func:`replacing`'s pattern
+    (``.NAME.valvedep-PID.tmpSUFFIX``, ``SUFFIX`` the suffix of ``NAME``) are candidates, and
+    only those whose process ``PID`` no longer runs on this machine are removed: a file being
+    written by a live process (another run or sweep in the same folder) is kept, and so is
+    every other file. Not recursive; best effort (a file that cannot be removed is left).
+    Returns the removed paths (none if ``folder`` does not exist).
+    """
+    removed = []
+    try:
+        entries = sorted(Path(folder).iterdir())
+    except OSError:
+        return removed        # no such folder (or not readable): nothing to clean
+    for path in entries:
+        pid = _writer_pid(path.name)
+        if pid is None or _process_alive(pid) or path.is_symlink() or not path.is_file():
+            continue
+        try:
+            path.unlink()
+        except OSError:
+            continue          # gone meanwhile, or not ours to remove (permissions): leave it
+        removed.append(path)
+    return removed
 
 
 def _fsync(path: Path, directory: bool = False) -> None:

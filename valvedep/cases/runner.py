@@ -121,32 +121,53 @@ def solve_flow(case: Case, domain, fluid, navier_stokes: bool, gap: float, use_c
     key = flow_key(case, gap, navier_stokes, domain)
     path = _cache_dir() / f"flow-{key}.npz"
     if use_cache and path.is_file():
-        try:
-            data = np.load(path, allow_pickle=False)
-            space = TaylorHoodSpace(domain.mesh.scaled(1.0 / domain.length_scale),
-                                    axisymmetric=domain.axisymmetric)
-            if data["u"].shape == (space.basis_u.N,):
-                report = json.loads(str(data["report"]))
-                return FlowField(domain=domain, fluid=fluid, drive=drive,
-                                 velocity_coefficients=data["u"], pressure_coefficients=data["p"],
-                                 space=space, report=_Report(**report),
-                                 info={"cached": True}), True
-        except (OSError, ValueError, KeyError):
-            pass  # a stale or broken cache entry is solved again
+        space = TaylorHoodSpace(domain.mesh.scaled(1.0 / domain.length_scale),
+                                axisymmetric=domain.axisymmetric)
+        entry = _read_cached_flow(path, space.basis_u.N)
+        if entry is not None:
+            u, p, report = entry
+            return FlowField(domain=domain, fluid=fluid, drive=drive, velocity_coefficients=u,
+                             pressure_coefficients=p, space=space, report=report,
+                             info={"cached": True}), True
     flow = solve(domain, fluid, drive, navier_stokes=navier_stokes)
     if use_cache:
+        from .results import clean_stale_temps, replacing
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
+            clean_stale_temps(path.parent)       # entries of killed writers
             r = flow.report
             report = {"converged": bool(r.converged), "iterations": int(r.iterations),
                       "navier_stokes": bool(r.navier_stokes), "n_dofs": int(r.n_dofs)}
-            tmp = path.with_name(path.name + f".{os.getpid()}.tmp.npz")
-            np.savez(tmp, u=flow.velocity_coefficients, p=flow.pressure_coefficients,
-                     report=json.dumps(report))
-            os.replace(tmp, path)
+            with replacing(path) as tmp:
+                np.savez(tmp, u=flow.velocity_coefficients, p=flow.pressure_coefficients,
+                         report=json.dumps(report))
         except OSError:
             pass  # caching is an optimisation only
     return flow, False
+
+
+def _read_cached_flow(path: Path, n_u: int):
+    """``(u, p, report)`` of a flow-cache entry, or None when it cannot be used.
+
+    An entry whose velocity has another length than ``n_u`` (another space) is a silent miss;
+    an unreadable one (truncated, garbage, an incomplete archive from before entries were
+    written atomically) is a miss with a one-line notice on stderr, and is then rewritten.
+    """
+    import zipfile
+    import zlib
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            u, p = np.asarray(data["u"]), np.asarray(data["p"])
+            report = _Report(**json.loads(str(data["report"])))
+    except (OSError, EOFError, ValueError, KeyError, TypeError, zipfile.BadZipFile,
+            zlib.error) as exc:
+        why = " ".join(str(exc).split())[:120] or type(exc).__name__
+        print(f"valvedep: notice: the flow cache entry {path} is unreadable ({why}); solving "
+              f"the flow again", file=sys.stderr, flush=True)
+        return None
+    if u.shape != (n_u,):
+        return None
+    return u, p, report
 
 
 @dataclass
@@ -228,6 +249,12 @@ def run_case(case: Case, out_dir=None, particles: int | None = None, seed: int |
     from .checkpoint import Checkpointer
     out = Path(out_dir) if out_dir is not None else Path(case.output.dir) / case.name
     ckpt = None
+    if write:
+        from .results import clean_stale_temps
+        removed = clean_stale_temps(out)
+        if removed:
+            progress.stage(f"removed {len(removed)} temporary file(s) of an interrupted write "
+                           f"in {out}: {', '.join(p.name for p in removed)}")
     if write and case.numerics.checkpoint_interval >= 0:
         ckpt = Checkpointer(out, case, case.numerics.checkpoint_interval)
         if resume:
@@ -391,13 +418,13 @@ def _run_once(case: Case, gap: float, progress: Progress, timings: dict, use_cac
                 reaction.sample(ps.elem[act], u, ps.vel[act], ps.diameter[act], weight[act],
                                 fa.density, fa.viscosity, duration)
 
-        restore = ckpt.load(epoch, it) if ckpt and resume else None
+        restore = ckpt.load(epoch, it, gap) if ckpt and resume else None
         if restore is not None:
             resumed_from = int(restore["window"])
         result = track(tracker, model, inj, t_end=t_end, dt=dt, n_windows=30,
                        progress=lambda f, ps: progress.fraction("tracking", f),
                        sampler=sampler if two_way else None,
-                       checkpoint=ckpt.callback(epoch, it) if ckpt else None,
+                       checkpoint=ckpt.callback(epoch, it, gap) if ckpt else None,
                        restore=restore, acceptance=acceptance)
         progress.close()
         if not two_way:

@@ -18,8 +18,9 @@ Execution
     flow state (geometry, drive, fuel, mesh) are released one after another so that the flow
     is solved once and read from the on-disk cache by the others.
 Checkpoint and resuming
-    ``DIR/checkpoint.h5`` (:class:`~valvedep.cases.checkpoint.SweepCheckpoint`, atomically
-    replaced) holds the sweep's fingerprint (:func:`fingerprint`: case content hash, axes, base
+    ``DIR/sweep-checkpoint.h5`` (:class:`~valvedep.cases.checkpoint.SweepCheckpoint`, atomically
+    replaced; its own name, so that a ``run`` with the same folder keeps its ``checkpoint.h5``)
+    holds the sweep's fingerprint (:func:`fingerprint`: case content hash, axes, base
     seed, parcels, version) and every finished point: completed ones with id, seed and summary,
     failed ones with their message. It is written when the sweep starts, after a point finishes
     once ``checkpoint_interval`` seconds (default ``numerics.checkpoint_interval``; 0: after
@@ -27,10 +28,13 @@ Checkpoint and resuming
     interrupted or fails. With ``resume`` a sweep skips the completed points of the checkpoint
     and runs the rest (failed points again); the results equal an uninterrupted sweep's. A
     missing checkpoint means a start from scratch; one of another sweep, or an unreadable one,
-    is a :class:`~valvedep.errors.CheckpointError`. Without ``resume`` the sweep starts afresh
-    and replaces any checkpoint in DIR at its start (as ``run`` without ``--resume`` overwrites
-    its own). The checkpoint stays when the sweep ends, so that ``resume`` can retry failed
-    points or rewrite the outputs.
+    is a :class:`~valvedep.errors.CheckpointError`. A sweep checkpoint of an earlier version
+    (``DIR/checkpoint.h5`` with the sweep's ``kind``) is resumed too, and removed once the
+    sweep has written its own. Without ``resume`` the sweep starts afresh and replaces its
+    checkpoint in DIR at its start (as ``run`` without ``--resume`` overwrites its own). The
+    checkpoint stays when the sweep ends, so that ``resume`` can retry failed points or
+    rewrite the outputs. Temporary files that a killed sweep or run left in DIR are removed
+    at the start (:func:`~valvedep.cases.results.clean_stale_temps`).
 Outputs in DIR
     ``sweep.csv`` (one row a point: the axes in SI, the seed, the point id, ``failure`` (empty,
     or why the point failed), then every scalar summary field),
@@ -455,19 +459,23 @@ def run_sweep(case: Case, axes: list[Axis], out, workers: int = 1, scheduler: st
               particles: int | None = None, seed: int | None = None,
               log: Callable[[str], None] | None = None, figures: bool = True,
               resume: bool = False, checkpoint_interval: float | None = None) -> SweepResult:
-    """Run the sweep in ``out``; write checkpoint.h5, sweep.csv, sweep.h5 and the figures.
+    """Run the sweep in ``out``; write sweep-checkpoint.h5, sweep.csv, sweep.h5 and the figures.
 
-    ``resume`` skips the points completed in ``out/checkpoint.h5``; ``checkpoint_interval``
+    ``resume`` skips the points completed in ``out/sweep-checkpoint.h5``; ``checkpoint_interval``
     (s, default ``numerics.checkpoint_interval``; 0: after every point) is the least wall time
     between two checkpoint writes while points finish. Raises
     :class:`~valvedep.errors.CheckpointError` for a checkpoint of another sweep or an
     unreadable one (only with ``resume``) and :class:`SweepError` when points failed.
     """
-    from .results import prepare_out_dir
+    from .results import clean_stale_temps, prepare_out_dir
     t0 = time.perf_counter()
     log = log or (lambda s: None)
     points = make_points(case, axes, particles, seed)
     out = prepare_out_dir(Path(out))
+    removed = clean_stale_temps(out)
+    if removed:
+        log(f"removed {len(removed)} temporary file(s) of an interrupted write in {out}: "
+            f"{', '.join(p.name for p in removed)}")
     interval = (case.numerics.checkpoint_interval if checkpoint_interval is None
                 else float(checkpoint_interval))
     if not (math.isfinite(interval) and interval >= 0):
@@ -476,6 +484,7 @@ def run_sweep(case: Case, axes: list[Axis], out, workers: int = 1, scheduler: st
     summaries: list[dict | None] = [None] * len(points)
     before: dict[int, str] = {}      # failures stored by an earlier attempt, not yet retried
     if resume:
+        source = ckpt.stored_path()
         stored = ckpt.read()
         if stored is None:
             log(f"resuming from scratch: no sweep checkpoint in {out}")
@@ -486,10 +495,10 @@ def run_sweep(case: Case, axes: list[Axis], out, workers: int = 1, scheduler: st
                     summaries[p.index] = done[p.id][1]
                 elif p.id in failed:
                     before[p.index] = failed[p.id][1]
-            log(f"resuming from {ckpt.path}: {sum(s is not None for s in summaries)} of "
+            log(f"resuming from {source}: {sum(s is not None for s in summaries)} of "
                 f"{len(points)} points completed" + (f", {len(before)} failed before (run again)"
                                                      if before else ""))
-    elif ckpt.path.exists():
+    elif ckpt.stored_path() is not None:
         log(f"starting afresh: the checkpoint in {out} is replaced (--resume continues it)")
     todo = [p for p, s in zip(points, summaries) if s is None]
     log(f"sweep of {case.name}: {len(points)} points, {len(points) - len(todo)} from the "
