@@ -463,3 +463,32 @@ def test_phase_seconds_account_for_the_calls_that_ran():
     with_pairs = Tracker(f, TrackerOptions(gravity=(0.0, 0.0)), max_diameter=4e-6)
     with_pairs.advance(ParticleSet.create([[0.0, 0.0]], 2e-6, RHO_P), 1e-6, dt=1e-7)
     assert with_pairs.seconds["pairs"] > 0
+
+
+def test_a_deep_overlap_is_not_a_contact_but_touching_is():
+    """A particle that starts deep inside a deposit (as an agglomerate grown over a
+    neighbour, or a deposit made where another particle is) is not reported in contact with
+    it, bounce after bounce at the same instant: it passes through until apart. One that
+    approaches the same deposit from outside is reported where their surfaces touch."""
+    u = 0.05
+    f = quiet_box(u=lambda x, y: (u + 0 * x, 0 * y))
+    tr = Tracker(f, TrackerOptions(gravity=(0.0, 0.0), wall_drag=False), max_diameter=5e-6)
+    ps = ParticleSet.create([[0.0, 0.0], [-1e-6, 0.0], [-20e-6, 0.3e-6]],
+                            [4e-6, 2e-6, 2e-6], RHO_P, vel=[[0, 0], [u, 0], [u, 0]])
+    ps.status[0] = st.DEPOSITED
+    seen = []
+
+    def rebound(ev, p):
+        seen.append(ev.copy())
+        return REBOUND, 0.5, 1.0
+
+    tr.run(ps, 5e-4, 1e-5, rebound)
+    assert seen
+    ev = np.concatenate(seen)
+    on_deposit = ev[(ev["kind"] == EV_PAIR) & (ev["j"] == 0)]
+    assert len(on_deposit) >= 1 and set(on_deposit["i"]) == {2}
+    first = on_deposit[0]
+    assert first["time"] == on_deposit["time"].min()
+    # the approaching one is rewound to the touching distance: the contact point lies on the
+    # deposit's surface
+    assert np.hypot(first["x"] - 0.0, first["y"] - 0.0) == pytest.approx(2e-6, rel=1e-9)

@@ -225,10 +225,12 @@ def test_saffman_mei_lift_vs_numpy(rng):
 
 
 def test_first_contact_time_vs_roots(rng):
-    for _ in range(500):
+    for k in range(500):
         r0 = rng.normal(size=2) * 3
         w = rng.normal(size=2) * 2
         R = rng.uniform(0.5, 2.0)
+        if k % 5 == 0:                                   # touching or barely overlapping
+            r0 *= rng.uniform(1 - 2 * co.DEEP_OVERLAP, 1.0) * R / np.linalg.norm(r0)
         T = rng.uniform(0.1, 3)
         vmin = rng.choice([0.0, 0.5])
         tau = co.first_contact_time(r0[0], r0[1], w[0], w[1], R, T, vmin)
@@ -236,7 +238,8 @@ def test_first_contact_time_vs_roots(rng):
         real = np.sort(roots[np.isreal(roots)].real)
         if r0 @ r0 <= R * R:
             vn = -(r0 @ w) / np.linalg.norm(r0)
-            assert tau == (0.0 if vn > vmin else -1.0)
+            touching = np.linalg.norm(r0) >= (1 - co.DEEP_OVERLAP) * R
+            assert tau == (0.0 if vn > vmin and touching else -1.0)
         elif r0 @ w < 0 and len(real) and 0 <= real[0] <= T:
             rc = r0 + w * real[0]
             if -(rc @ w) / R > vmin:
@@ -404,7 +407,7 @@ def test_event_records_vs_numpy(rng):
     from valvedep.particles.tracker import EV_PAIR, EV_WALL, Tracker, TrackerOptions
     f = af.rotating_box(100e-6, 2e4, n=16, jitter=0.3)
     tr = Tracker(f, TrackerOptions(gravity=(0.0, 0.0)), max_diameter=40e-6)
-    n = 300
+    n = 500
     ps = ParticleSet.create(rng.uniform(-80e-6, 80e-6, (n, 2)), rng.uniform(1e-6, 4e-6, n),
                             1120.0)
     seen = {EV_WALL: 0, EV_PAIR: 0, "dep": 0}

@@ -17,9 +17,15 @@ Each particle's motion over the step is taken as its chord from the step-start s
 * Narrow phase, exact for the chords: with the relative position r(τ) = r0 + w τ over the
   common time interval, first contact is the smaller root of |r0 + w τ|² = (R_i + R_j)²,
   τ = 2c / (−b + √(b² − 4ac)) with a = w·w, b = 2 r0·w, c = |r0|² − (R_i + R_j)², taken when
-  b < 0 (approaching). Pairs already overlapping count only when approaching (r0·w < 0);
+  b < 0 (approaching). Pairs touching at the start count only when approaching (r0·w < 0);
   contacts whose normal approach speed is at most ``slide_below`` are persistent contacts
-  and are not reported (as for walls).
+  and are not reported (as for walls). Pairs that start *deeper* inside each other than
+  DEEP_OVERLAP (R_i + R_j) are not in contact: contacts are resolved at the touching
+  distance, so such an overlap was made by something else — an agglomerate grown over a
+  neighbour, a particle deposited onto a place another one occupies, an injection — and
+  treating it as an impact repeated the contact at the same instant, bounce after bounce
+  (thousands of rebound events for one particle wedged in two deposits, or a stall). The
+  two pass through each other until apart, as passing parcels do.
 * Resolution: every particle keeps its earliest candidate; a pair is accepted when the choice
   is mutual (or the partner is deposited). Both particles are rewound along their chords to
   the contact time (velocity interpolated linearly between the snapshot and the end), which
@@ -63,6 +69,10 @@ STICK = 1
 PASS = 2
 #: Relative margin over R_i + R_j beyond which a passing pair counts as apart again.
 GHOST_CLEAR = 1e-6
+#: A pair whose centres start closer than (1 − DEEP_OVERLAP)(R_i + R_j) is not in contact:
+#: the overlap is not one the contact resolution left (that is touching to round-off, or
+#: a persistent contact pressed on at most ``slide_below``), see the module docstring.
+DEEP_OVERLAP = 1e-3
 
 
 @njit(cache=True, inline="always")
@@ -96,16 +106,17 @@ def first_contact_time(r0x, r0y, wx, wy, rsum, tmax, vmin):
 
     Parameters: r0 relative position (m), w relative velocity (m/s), rsum = R_i + R_j (m),
     tmax (s). Pairs that touch or overlap while approaching more slowly than vmin are
-    persistent contacts, not impacts (as for walls, ``TrackerOptions.slide_below``).
+    persistent contacts, not impacts (as for walls, ``TrackerOptions.slide_below``); pairs
+    overlapping by more than DEEP_OVERLAP rsum at the start are not in contact.
     """
     c = r0x * r0x + r0y * r0y - rsum * rsum
     b = 2.0 * (r0x * wx + r0y * wy)
     if b >= 0.0:
         return -1.0                        # separating or at rest relative to each other
-    if c <= 0.0:                           # overlapping and approaching: contact now
+    if c <= 0.0:                           # touching and approaching: contact now
         dist = np.sqrt(r0x * r0x + r0y * r0y)
-        if dist == 0.0 or -0.5 * b / dist <= vmin:
-            return -1.0
+        if dist < (1.0 - DEEP_OVERLAP) * rsum or -0.5 * b / dist <= vmin:
+            return -1.0                    # (a deep overlap; or a persistent contact)
         return 0.0
     a = wx * wx + wy * wy
     disc = b * b - 4.0 * a * c
