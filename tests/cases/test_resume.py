@@ -105,9 +105,11 @@ def uninterrupted(tmp_path_factory, cache):
     return run_case(tiny(numerics=NUM), out_dir=out), out
 
 
-def _interrupt(case, out, monkeypatch, at_epoch: int = 0, at_window: int = 2) -> None:
+def _interrupt(case, out, monkeypatch, at_epoch: int = 0, at_window: int = 2,
+               at_iteration: int = 0) -> None:
     """Run ``case`` into ``out`` and stop it (KeyboardInterrupt, as a kill) right after the
-    checkpoint of window ``at_window`` of epoch ``at_epoch`` is written."""
+    checkpoint of window ``at_window`` of two-way iteration ``at_iteration`` (0 in a one-way
+    run) of epoch ``at_epoch`` is written."""
     from valvedep.cases.checkpoint import Checkpointer
     from valvedep.cases.runner import run_case
     real = Checkpointer.callback
@@ -117,7 +119,7 @@ def _interrupt(case, out, monkeypatch, at_epoch: int = 0, at_window: int = 2) ->
 
         def interrupting(state):
             write(state)
-            if epoch == at_epoch and state["window"] >= at_window:
+            if (epoch, iteration) == (at_epoch, at_iteration) and state["window"] >= at_window:
                 raise KeyboardInterrupt
         return interrupting
     with monkeypatch.context() as m:
@@ -127,6 +129,7 @@ def _interrupt(case, out, monkeypatch, at_epoch: int = 0, at_window: int = 2) ->
     assert not (out / "summary.json").exists()
     with h5py.File(out / "checkpoint.h5", "r") as f:
         assert int(f.attrs["window"]) == at_window
+        assert f.attrs["key"].split(":")[1:3] == [str(at_epoch), str(at_iteration)]
 
 
 def _physics(summary: dict) -> dict:
@@ -212,3 +215,104 @@ def test_a_feedback_epoch_checkpoint_of_another_gap_is_not_resumed(tmp_path, mon
                        out_dir=tmp_path / "cut2", resume=True)
     assert resumed["resumed_from_window"] == 2
     assert _physics(resumed) == _physics(full)
+
+
+# --- two-way coupling: the drag reaction sampled so far is part of the loop state -------------
+TWO_WAY = {"physics": {"two_way": True}, "colloid": {"concentration": "20 kg/m3"}}
+
+
+def _same_datasets(a, b) -> None:
+    """Every dataset of the two results.h5 is equal, bit for bit (the flow's too: it carries
+    the drag reaction as a body force)."""
+    names = []
+    with h5py.File(a / "results.h5") as f, h5py.File(b / "results.h5") as g:
+        f.visititems(lambda name, obj: names.append(name) if isinstance(obj, h5py.Dataset) else None)
+        assert "flow/velocity" in names and "events/vn" in names
+        for name in names:
+            x, y = f[name][()], g[name][()]
+            assert x.dtype == y.dtype and np.array_equal(
+                x, y, equal_nan=x.dtype.kind == "f"), name
+
+
+@pytest.fixture
+def superlu(monkeypatch):
+    """The body-forced flow solves of two-way passes (never cached) with SciPy's SuperLU: MKL
+    PARDISO with 2 threads differs from run to run in the last bits of a few velocity
+    coefficients, between two uninterrupted runs as well, which would hide what these tests
+    look at (bit-identical results); with one thread or SuperLU it is reproducible."""
+    from valvedep.flow import linsolve
+    monkeypatch.setattr(linsolve, "default_method", lambda: "spsolve")
+
+
+def _two_way_iterations(monkeypatch, forced: bool) -> None:
+    """``forced``: exactly two sampled two-way passes (the tiny dense case converges after
+    one), so that the second pass, whose flow carries the first one's body force, is
+    interrupted too."""
+    if forced:
+        from valvedep.cases import runner
+        monkeypatch.setattr(runner, "TWO_WAY_MAX_ITERATIONS", 2)
+        monkeypatch.setattr(runner, "TWO_WAY_RTOL", 0.0)
+
+
+@pytest.mark.parametrize("iteration, forced", [(0, False), (1, True)],
+                         ids=["first-iteration", "second-iteration"])
+def test_a_two_way_pass_resumed_mid_way_equals_an_uninterrupted_run(
+        tmp_path, monkeypatch, cache, superlu, iteration, forced):
+    """A two-way pass interrupted after window 2 and resumed keeps the drag reaction sampled
+    in windows 0-2: the body force of the next flow solve, the two-way report, the summary and
+    every output array equal an uninterrupted run's."""
+    from tinycase import tiny
+    from valvedep.cases.runner import run_case
+    _two_way_iterations(monkeypatch, forced)
+    case = tiny(numerics=NUM, **TWO_WAY)
+    full = run_case(case, out_dir=tmp_path / "full")
+    assert len(full["two_way"]) == (2 if forced else 1)
+    assert full["regime"]["decisions"]["two_way"]["on"]
+
+    out = tmp_path / "cut"
+    _interrupt(case, out, monkeypatch, at_iteration=iteration)
+    # (a long interval: the resumed run must not replace the checkpoint of iteration 1 while
+    # it redoes iteration 0)
+    resumed = run_case(tiny(numerics={**NUM, "checkpoint_interval": 3600.0}, **TWO_WAY),
+                       out_dir=out, resume=True)
+    assert full["resumed_from_window"] is None and resumed["resumed_from_window"] == 2
+    assert resumed["two_way"] == full["two_way"]
+    assert _physics(resumed) == _physics(full)
+    _same_datasets(tmp_path / "full", out)
+    assert not (out / "checkpoint.h5").exists()
+
+
+def test_a_two_way_checkpoint_without_the_drag_reaction_is_not_resumed(
+        tmp_path, monkeypatch, cache, superlu):
+    """A checkpoint of a two-way pass that lacks the sampled drag reaction (as one written
+    before the reaction was part of the loop state) would lose the reaction of the windows
+    before it: the pass starts afresh instead, and the run equals an uninterrupted one."""
+    from tinycase import tiny
+    from valvedep.cases.runner import run_case
+    case = tiny(numerics=NUM, **TWO_WAY)
+    full = run_case(case, out_dir=tmp_path / "full")
+    out = tmp_path / "cut"
+    _interrupt(case, out, monkeypatch)
+    with h5py.File(out / "checkpoint.h5", "r+") as f:
+        stored = [name for name in f if name.startswith("sampler_")]
+        assert stored, "the checkpoint of a two-way pass holds the drag reaction"
+        for name in stored:
+            del f[name]
+    resumed = run_case(case, out_dir=out, resume=True)
+    assert resumed["resumed_from_window"] is None
+    assert _physics(resumed) == _physics(full)
+    _same_datasets(tmp_path / "full", out)
+
+
+def test_the_state_layout_covers_the_drag_reaction(monkeypatch):
+    """A checkpoint written before the drag reaction was stored carries another layout hash,
+    so it is never resumed (in a two-way pass it would lack the reaction)."""
+    from dataclasses import field, make_dataclass
+
+    from valvedep.cases.checkpoint import state_layout
+    from valvedep.coupling import two_way
+    before = state_layout()
+    wider = make_dataclass("DragReaction", [("extra", float, field(default=0.0))],
+                           bases=(two_way.DragReaction,))
+    monkeypatch.setattr(two_way, "DragReaction", wider)
+    assert state_layout() != before

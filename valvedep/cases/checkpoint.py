@@ -2,8 +2,9 @@
 
 Runs (:class:`Checkpointer`, ``DIR/checkpoint.h5``)
     A checkpoint holds the state of one tracking pass (epoch, two-way iteration, gap) after a
-    window, under a key (:func:`case_key`) that also fixes every case key the loop state
-    depends on, the parcel count and the seed; ``valvedep run --resume`` recomputes everything
+    window (in a two-way pass with the drag reaction sampled so far), under a key
+    (:func:`case_key`) that also fixes every case key the loop state depends on, the parcel
+    count and the seed; ``valvedep run --resume`` recomputes everything
     deterministic before that pass (mesh, cached flow, injection from the seed) and continues
     the pass from the stored window, so the final results are identical to an uninterrupted
     run. Keys that cannot change the loop state (:data:`LOOP_NEUTRAL`: checkpoint interval,
@@ -83,13 +84,18 @@ def checkpoint_kind(path) -> str | None:
 
 
 def state_layout() -> str:
-    """A short hash of what a run checkpoint holds (the particle-state fields and the event
-    log's columns): a checkpoint written by a version with another layout is not resumed."""
+    """A short hash of what a run checkpoint holds (the particle-state fields, the event log's
+    columns and, in a two-way pass, the drag reaction's fields under their loop-state prefix):
+    a checkpoint written by a version with another layout is not resumed. (Checkpoints from
+    before the drag reaction was stored carry another hash: a two-way pass resumed from one
+    would lose the reaction sampled before its window.)"""
     from dataclasses import fields
 
-    from ..coupling.loop import EVENT_LOG_DTYPE
+    from ..coupling import two_way
+    from ..coupling.loop import EVENT_LOG_DTYPE, SAMPLER_PREFIX
     from ..particles.state import ParticleSet
-    text = json.dumps([[f.name for f in fields(ParticleSet)], str(EVENT_LOG_DTYPE.descr)])
+    text = json.dumps([[f.name for f in fields(ParticleSet)], str(EVENT_LOG_DTYPE.descr),
+                       [SAMPLER_PREFIX + f.name for f in fields(two_way.DragReaction)]])
     return hashlib.sha256(text.encode()).hexdigest()[:8]
 
 

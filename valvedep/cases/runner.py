@@ -307,10 +307,10 @@ def _run_once(case: Case, gap: float, progress: Progress, timings: dict, use_cac
     from ..coupling.deposition import DepositionMap
     from ..coupling.injection import (inlet_profile, sample_inlet_positions,
                                       sample_suspension_positions)
-    from ..coupling.loop import Injection, track, trajectories
+    from ..coupling.loop import Injection, sampler_fits, track, trajectories
     from ..coupling.regimes import decide
     from ..coupling.risk import CRITICAL_BAND, RiskInputs, assess
-    from ..coupling.two_way import DragReaction, element_volumes
+    from ..coupling.two_way import DragReaction, ReactionSampler, element_volumes
     from ..particles.tracker import Tracker, TrackerOptions
     rng = np.random.default_rng([case.numerics.seed, epoch])
     tag = f" (epoch {epoch}, gap {gap * 1e6:.3g} um)" if case.physics.feedback_epochs else ""
@@ -410,20 +410,20 @@ def _run_once(case: Case, gap: float, progress: Progress, timings: dict, use_cac
         progress.stage(f"tracking {len(pos)} parcels over {t_end * 1e3:.3g} ms"
                        + (f" (two-way iteration {it + 1})" if two_way else ""))
         reaction = DragReaction(len(fa.elements))
-
-        def sampler(ps, weight, duration, fa=fa, flow=flow, reaction=reaction):
-            act = np.nonzero(ps.status == 0)[0]
-            if len(act):
-                u = flow.evaluate(ps.pos[act])[0]
-                reaction.sample(ps.elem[act], u, ps.vel[act], ps.diameter[act], weight[act],
-                                fa.density, fa.viscosity, duration)
-
+        sampler = (ReactionSampler(reaction, lambda p, flow=flow: flow.evaluate(p)[0],
+                                   fa.density, fa.viscosity) if two_way else None)
         restore = ckpt.load(epoch, it, gap) if ckpt and resume else None
+        if restore is not None and not sampler_fits(restore, sampler):
+            # e.g. a two-way pass's checkpoint without the drag reaction sampled before it
+            progress.stage("the checkpoint of this pass " + (
+                "does not hold the drag reaction sampled so far" if two_way else
+                "holds a drag reaction, but two-way coupling is off") + ": the pass starts afresh")
+            restore = None
         if restore is not None:
             resumed_from = int(restore["window"])
         result = track(tracker, model, inj, t_end=t_end, dt=dt, n_windows=30,
                        progress=lambda f, ps: progress.fraction("tracking", f),
-                       sampler=sampler if two_way else None,
+                       sampler=sampler,
                        checkpoint=ckpt.callback(epoch, it, gap) if ckpt else None,
                        restore=restore, acceptance=acceptance)
         progress.close()

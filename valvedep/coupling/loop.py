@@ -14,6 +14,11 @@ Parcel–parcel contacts. With an ``acceptance`` (:class:`~valvedep.coupling.enc
 PairAcceptance`), a contact of two parcels in the section is adjudicated only if it is a real
 collision out of the plane too; the others are ``PASS``, counted in ``stats["passed"]`` and
 left out of the event log.
+
+Checkpoints. ``checkpoint(state)`` gets the complete loop state after a window
+(:func:`loop_state`): the parcel set, weights, deposits, event log, contact counts, and what
+the ``sampler`` has accumulated so far (``sampler.state()``, under :data:`SAMPLER_PREFIX`),
+since the windows after the restored one only add to it.
 """
 
 from __future__ import annotations
@@ -30,6 +35,8 @@ EVENT_LOG_DTYPE = np.dtype([("time", "f8"), ("kind", "i1"), ("i", "i8"), ("j", "
                             ("vn", "f8"), ("vt", "f8"), ("angle", "f8"), ("d", "f8"),
                             ("condition", "i1"), ("mode", "i1"), ("outcome", "i1"),
                             ("e_n", "f8")])
+#: Loop-state keys of what the sampler has accumulated: ``SAMPLER_PREFIX + name``.
+SAMPLER_PREFIX = "sampler_"
 
 
 def concatenate(a: st.ParticleSet, b: st.ParticleSet) -> st.ParticleSet:
@@ -75,11 +82,17 @@ def track(tracker, model, injection: Injection, t_end: float, dt: float, n_windo
     """Run the coupled loop to ``t_end`` in ``n_windows`` equal windows.
 
     Parcels join at the start of the window their birth falls in. ``progress(fraction, ps)``
-    and ``sampler(ps, weight, window_duration)`` (e.g. the two-way drag estimate) are called
-    after every window; so is ``checkpoint(state)`` with the complete loop state (a dict of
-    arrays, see :func:`loop_state`), and ``restore`` (such a state) resumes the loop after the
-    window it was taken at, with results identical to an uninterrupted run. ``acceptance``
-    thins parcel–parcel contacts to real collisions (module docstring).
+    and ``sampler(ps, weight, window_duration)`` (e.g. the two-way drag estimate,
+    :class:`~valvedep.coupling.two_way.ReactionSampler`) are called after every window; so is
+    ``checkpoint(state)`` with the complete loop state (a dict of arrays, see
+    :func:`loop_state`), and ``restore`` (such a state) resumes the loop after the window it
+    was taken at, with results identical to an uninterrupted run. ``acceptance`` thins
+    parcel–parcel contacts to real collisions (module docstring).
+
+    With ``checkpoint`` or ``restore``, a ``sampler`` also has ``state()`` (what it has
+    accumulated, a dict of arrays) and ``restore(state)``: the loop state holds the former and
+    a resume hands it back. A ``restore`` that does not hold exactly what the sampler
+    accumulates (:func:`sampler_fits`: e.g. none, with a sampler) raises ``ValueError``.
     """
     edges = np.linspace(0.0, t_end, n_windows + 1)
     ps = st.ParticleSet.create(np.zeros((0, 2)), diameter=np.zeros(0) + 1.0, density=1.0)
@@ -89,6 +102,9 @@ def track(tracker, model, injection: Injection, t_end: float, dt: float, n_windo
     injected = 0
     start = 0
     if restore is not None:
+        if not sampler_fits(restore, sampler):
+            raise ValueError("the restored loop state does not hold what the sampler "
+                             "accumulates (a checkpoint of a pass without it?)")
         ps = st.ParticleSet(**{f.name: np.array(restore["ps_" + f.name]) for f in fields(st.ParticleSet)})
         weight, dep_s = np.array(restore["weight"]), np.array(restore["deposit_s"])
         dep_tag = np.array(restore["deposit_tag"])
@@ -96,6 +112,8 @@ def track(tracker, model, injection: Injection, t_end: float, dt: float, n_windo
         injected, start = int(restore["injected"]), int(restore["window"]) + 1
         if hasattr(model, "stats"):
             model.stats.update({k: int(v) for k, v in restore["stats"].items()})
+        if sampler is not None:
+            sampler.restore(_sampler_part(restore))
     initial_mass = injection.weight * injection.density * np.pi / 6 * injection.diameter**3
     for w in range(start, n_windows):
         t1 = edges[w + 1]
@@ -126,7 +144,7 @@ def track(tracker, model, injection: Injection, t_end: float, dt: float, n_windo
         if sampler is not None:
             sampler(ps, weight, t1 - edges[w])
         if checkpoint is not None and w < n_windows - 1:
-            checkpoint(loop_state(w, ps, weight, dep_s, dep_tag, injected, log, model))
+            checkpoint(loop_state(w, ps, weight, dep_s, dep_tag, injected, log, model, sampler))
         if progress is not None:
             progress(t1 / t_end, ps)
     events = np.concatenate(log) if log else np.zeros(0, EVENT_LOG_DTYPE)
@@ -134,14 +152,28 @@ def track(tracker, model, injection: Injection, t_end: float, dt: float, n_windo
                        stats=dict(getattr(model, "stats", {})))
 
 
-def loop_state(window, ps, weight, dep_s, dep_tag, injected, log, model) -> dict:
-    """Everything :func:`track` needs to resume after ``window`` (plain arrays and ints)."""
+def loop_state(window, ps, weight, dep_s, dep_tag, injected, log, model, sampler=None) -> dict:
+    """Everything :func:`track` needs to resume after ``window`` (plain arrays and ints),
+    with what ``sampler`` has accumulated under ``SAMPLER_PREFIX + name``."""
     state = {"ps_" + f.name: getattr(ps, f.name) for f in fields(st.ParticleSet)}
     state.update(window=window, weight=weight, deposit_s=dep_s, deposit_tag=dep_tag,
                  injected=injected,
                  events=np.concatenate(log) if log else np.zeros(0, EVENT_LOG_DTYPE),
                  stats=dict(getattr(model, "stats", {})))
+    if sampler is not None:
+        state.update({SAMPLER_PREFIX + k: v for k, v in sampler.state().items()})
     return state
+
+
+def _sampler_part(state: dict) -> dict:
+    return {k[len(SAMPLER_PREFIX):]: v for k, v in state.items() if k.startswith(SAMPLER_PREFIX)}
+
+
+def sampler_fits(state: dict, sampler) -> bool:
+    """Whether the loop ``state`` holds exactly the names ``sampler`` accumulates (none
+    without a sampler): only then does :func:`track` resume from it."""
+    wanted = set(sampler.state()) if sampler is not None else set()
+    return set(_sampler_part(state)) == wanted
 
 
 def decide(model, acceptance, events, ps, weight):

@@ -10,15 +10,22 @@ window T_inj; divided by the element volume and T_inj it is the force density f_
 steady injection, which the flow solve adds as a body force. The coupled state is reached by
 fixed-point iteration: solve → track → f → solve … until the leakage changes by less than
 ``rtol``.
+
+:class:`ReactionSampler` is the ``sampler`` of :func:`~valvedep.coupling.loop.track` that does
+the sampling; what its :class:`DragReaction` has accumulated (:meth:`DragReaction.state`) is
+part of the loop state a checkpoint holds, so a pass resumed after window k keeps the reaction
+of windows 0…k.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
+from typing import Callable
 
 import numpy as np
 
+from ..particles import state as st
 from .measures import element_volumes  # noqa: F401  (part of this module's API)
 
 
@@ -47,6 +54,27 @@ class DragReaction:
         np.add.at(self.impulse, elem[ok], -F)
         self.sampled_time += duration
 
+    def state(self) -> dict:
+        """What the reaction has accumulated, as arrays: every field but ``n_elements``
+        (``impulse`` (ne, 2) N·s, ``sampled_time`` () s), copied."""
+        return {f.name: np.array(getattr(self, f.name), dtype=np.float64)
+                for f in fields(self) if f.name != "n_elements"}
+
+    def restore(self, state: dict) -> None:
+        """Take back, bit for bit, what :meth:`state` gave (e.g. read from a checkpoint).
+
+        Raises ``KeyError`` when a field is missing and ``ValueError`` when one has another
+        shape (another mesh).
+        """
+        values = {}
+        for name, now in self.state().items():
+            value = np.array(state[name], dtype=np.float64)
+            if value.shape != now.shape:
+                raise ValueError(f"drag reaction {name}: shape {value.shape}, expected {now.shape}")
+            values[name] = value
+        for name, value in values.items():
+            setattr(self, name, value if value.ndim else float(value))
+
     def force_density(self, volumes: np.ndarray, injection_window: float) -> np.ndarray:
         """(ne, 2) body force on the fluid, N/m³, under steady injection.
 
@@ -56,3 +84,41 @@ class DragReaction:
         if self.sampled_time <= 0 or injection_window <= 0:
             return np.zeros_like(self.impulse)
         return self.impulse / (volumes[:, None] * injection_window)
+
+
+@dataclass
+class ReactionSampler:
+    """The two-way ``sampler`` of :func:`~valvedep.coupling.loop.track`.
+
+    After every window of duration Δt_w it adds the drag reaction of the ACTIVE parcels to
+    ``reaction`` (:meth:`DragReaction.sample`), with the fluid velocity ``velocity(points)``
+    ((n, 2) m -> (n, 2) m/s) at their positions. :meth:`state` and :meth:`restore` are the
+    reaction's: the loop puts them into its checkpoint state and takes them back on resume.
+
+    Parameters
+    ----------
+    reaction : DragReaction
+        The accumulator, one per tracking pass.
+    velocity : callable
+        Fluid velocity at points, m/s.
+    rho_f, mu : float
+        Fluid density (kg/m³) and dynamic viscosity (Pa·s).
+    """
+
+    reaction: DragReaction
+    velocity: Callable[[np.ndarray], np.ndarray]
+    rho_f: float
+    mu: float
+
+    def __call__(self, ps, weight: np.ndarray, duration: float) -> None:
+        act = np.nonzero(ps.status == st.ACTIVE)[0]
+        if len(act):
+            u = self.velocity(ps.pos[act])
+            self.reaction.sample(ps.elem[act], u, ps.vel[act], ps.diameter[act], weight[act],
+                                 self.rho_f, self.mu, duration)
+
+    def state(self) -> dict:
+        return self.reaction.state()
+
+    def restore(self, state: dict) -> None:
+        self.reaction.restore(state)
