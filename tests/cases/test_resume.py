@@ -211,7 +211,8 @@ def test_a_feedback_epoch_checkpoint_of_another_gap_is_not_resumed(tmp_path, mon
     assert _physics(resumed) == _physics(fresh)
 
     _interrupt(case, tmp_path / "cut2", monkeypatch, at_epoch=1)
-    resumed = run_case(tiny(numerics={**num, "checkpoint_interval": 3600.0}, **feedback),
+    # (a checkpoint after every window: redoing epoch 0 must not replace epoch 1's)
+    resumed = run_case(tiny(numerics={**num, "checkpoint_interval": 0.0}, **feedback),
                        out_dir=tmp_path / "cut2", resume=True)
     assert resumed["resumed_from_window"] == 2
     assert _physics(resumed) == _physics(full)
@@ -271,9 +272,9 @@ def test_a_two_way_pass_resumed_mid_way_equals_an_uninterrupted_run(
 
     out = tmp_path / "cut"
     _interrupt(case, out, monkeypatch, at_iteration=iteration)
-    # (a long interval: the resumed run must not replace the checkpoint of iteration 1 while
-    # it redoes iteration 0)
-    resumed = run_case(tiny(numerics={**NUM, "checkpoint_interval": 3600.0}, **TWO_WAY),
+    # (a checkpoint after every window: redoing iteration 0 must not replace the checkpoint
+    # of iteration 1)
+    resumed = run_case(tiny(numerics={**NUM, "checkpoint_interval": 0.0}, **TWO_WAY),
                        out_dir=out, resume=True)
     assert full["resumed_from_window"] is None and resumed["resumed_from_window"] == 2
     assert resumed["two_way"] == full["two_way"]

@@ -255,6 +255,7 @@ def run_case(case: Case, out_dir=None, particles: int | None = None, seed: int |
         if removed:
             progress.stage(f"removed {len(removed)} temporary file(s) of an interrupted write "
                            f"in {out}: {', '.join(p.name for p in removed)}")
+    stored = None
     if write and case.numerics.checkpoint_interval >= 0:
         ckpt = Checkpointer(out, case, case.numerics.checkpoint_interval)
         if resume:
@@ -267,7 +268,7 @@ def run_case(case: Case, out_dir=None, particles: int | None = None, seed: int |
     gap = case.geometry.gap
     n_epochs = max(1, case.physics.feedback_epochs + (1 if case.physics.feedback_epochs else 0))
     for epoch in range(n_epochs):
-        res = _run_once(case, gap, progress, timings, use_cache, epoch, ckpt, resume)
+        res = _run_once(case, gap, progress, timings, use_cache, epoch, ckpt, resume, stored)
         epochs.append(res)
         if epoch + 1 < n_epochs:
             rate = res["risk"].max_obliteration_rate_per_h  # fraction of the gap per hour
@@ -301,7 +302,9 @@ def run_case(case: Case, out_dir=None, particles: int | None = None, seed: int |
 
 
 def _run_once(case: Case, gap: float, progress: Progress, timings: dict, use_cache: bool,
-              epoch: int, ckpt=None, resume: bool = False) -> dict:
+              epoch: int, ckpt=None, resume: bool = False, stored=None) -> dict:
+    """One epoch (its two-way passes); ``stored``: the (epoch, iteration) of the checkpoint
+    a resumed run continues from (passes before it are redone without checkpoints)."""
     from ..coupling.adjudicate import ContactModel
     from ..coupling.encounters import PairAcceptance
     from ..coupling.deposition import DepositionMap
@@ -424,7 +427,11 @@ def _run_once(case: Case, gap: float, progress: Progress, timings: dict, use_cac
         result = track(tracker, model, inj, t_end=t_end, dt=dt, n_windows=30,
                        progress=lambda f, ps: progress.fraction("tracking", f),
                        sampler=sampler,
-                       checkpoint=ckpt.callback(epoch, it, gap) if ckpt else None,
+                       # a resumed run redoes the passes before the stored one (they are
+                       # deterministic) without checkpointing them: that would replace the
+                       # stored checkpoint before its pass is reached
+                       checkpoint=(ckpt.callback(epoch, it, gap)
+                                   if ckpt and not (stored and (epoch, it) < stored) else None),
                        restore=restore, acceptance=acceptance)
         progress.close()
         if not two_way:
