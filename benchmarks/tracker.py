@@ -17,7 +17,8 @@ per step (one sub-step per step: the mean sub-steps per particle-step is printed
 steps the set is put in element order (``Tracker.reorder``), as a long run would.
 
 Measured in the same run:
-* particle-steps per second with 1 thread and with all threads (numba prange): one
+* particle-steps per second with 1 thread and with all threads (numba prange), the median of
+  ``--repeats`` (3) runs of each, alternated (the JSON line has every run): one
   particle-step is one ACTIVE particle advanced by one step dt (its sub-steps, contact
   bisections and rounds of adjudicated contacts are the work inside it); the time is the
   wall time of the whole loop: tracker.advance rounds, pair contacts, apply_outcomes,
@@ -248,6 +249,8 @@ def main(argv=None):
     ap.add_argument("--particles", type=int, default=100_000)
     ap.add_argument("--steps", type=int, default=30)
     ap.add_argument("--scale", type=float, default=100.0)
+    ap.add_argument("--repeats", type=int, default=3,
+                    help="1-thread and all-thread runs, alternated; the medians are reported")
     ap.add_argument("--quick", action="store_true", help="small run (smoke test)")
     a = ap.parse_args(argv)
     set_scale(a.scale)
@@ -258,8 +261,18 @@ def main(argv=None):
     dt = 0.5 * float(np.median(sizes)) / 7.5          # about one sub-step per step
     nthreads = numba.config.NUMBA_NUM_THREADS
     load0 = os.getloadavg()[0]
-    r1, ev1, cpu_rate1, tr, ps, sub_per_step, phases1 = bench_tracker(field, n, nsteps, dt, 1)
-    rall, evall, cpu_rate_all, _, _, _, _ = bench_tracker(field, n, nsteps, dt, nthreads)
+    # alternated runs, medians: on a shared virtual machine one run of each can catch a slow
+    # spell of either (seen: 1.40x and 1.70x for the same code within minutes)
+    runs1, runs_all = [], []
+    for _ in range(1 if a.quick else max(1, a.repeats)):
+        runs1.append(bench_tracker(field, n, nsteps, dt, 1))
+        runs_all.append(bench_tracker(field, n, nsteps, dt, nthreads))
+    rates1 = [r[0] for r in runs1]
+    rates_all = [r[0] for r in runs_all]
+    k1 = int(np.argsort(rates1)[len(rates1) // 2])
+    kall = int(np.argsort(rates_all)[len(rates_all) // 2])
+    r1, ev1, cpu_rate1, tr, ps, sub_per_step, phases1 = runs1[k1]
+    rall, evall, cpu_rate_all = runs_all[kall][:3]
     # CPU seconds this process got: with other jobs on the machine the threads may get
     # less than one core each, which the wall-clock ratio cannot tell from poor scaling
     numba.set_num_threads(nthreads)
@@ -282,10 +295,12 @@ def main(argv=None):
         ("sub-steps per particle-step", f"{sub_per_step:.3f}"),
         ("state after run (1-thread set)", ", ".join(f"{k} {v}" for k, v in counts.items())),
         ("tracker, 1 thread", f"{r1:.3e} particle-steps/s (active particles x steps "
-         "/ wall time of the whole loop)"),
+         f"/ wall time of the whole loop; median of {len(rates1)}, range "
+         f"{min(rates1):.3e}-{max(rates1):.3e})"),
         ("  ns per particle-step, 1 thread", ", ".join(f"{k} {v:.0f}"
                                                       for k, v in phases1.items())),
-        (f"tracker, {nthreads} threads", f"{rall:.3e} particle-steps/s ({rall / r1:.2f}x)"),
+        (f"tracker, {nthreads} threads", f"{rall:.3e} particle-steps/s ({rall / r1:.2f}x; "
+         f"range {min(rates_all):.3e}-{max(rates_all):.3e})"),
         ("cores the process got (CPU s / wall s)", f"1 thread {r1 / cpu_rate1:.2f}, "
          f"{nthreads} threads {rall / cpu_rate_all:.2f}"),
         ("particle-steps per CPU second", f"1 thread {cpu_rate1:.3e}, {nthreads} threads "
@@ -306,7 +321,8 @@ def main(argv=None):
         print(f"  {k:<{w}}  {v}")
     print(json.dumps({
         "load_avg_before": load0, "load_avg_after": load1, "n_elements": ne, "n_particles": n, "scale": a.scale, "steps": nsteps, "dt_s": dt,
-        "steps_per_s_1core": r1, "ns_per_step_1core": phases1, "steps_per_s_all": rall, "threads_all": nthreads,
+        "steps_per_s_1core": r1, "ns_per_step_1core": phases1, "steps_per_s_all": rall,
+        "steps_per_s_1core_runs": rates1, "steps_per_s_all_runs": rates_all, "threads_all": nthreads,
         "scaling_all_over_1": rall / r1, "steps_per_cpu_s_1core": cpu_rate1,
         "steps_per_cpu_s_all": cpu_rate_all, "cores_used_1core": r1 / cpu_rate1,
         "cores_used_all": rall / cpu_rate_all, "probes_points_per_s": probes_rate,
