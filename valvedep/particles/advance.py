@@ -429,6 +429,40 @@ def reset_snapshots(pos, vel, clock, snap_pos, snap_vel, snap_time, ev_kind, ev_
 
 
 @njit(cache=True)
+def active_summary(status, clock, diam):
+    """(number of ACTIVE particles, their earliest clock (s; inf if none), the largest
+    diameter of all (m; 0 if none)), in one pass for the driver."""
+    count = 0
+    t_min = np.inf
+    d_max = 0.0
+    for i in range(status.shape[0]):
+        d_max = max(d_max, diam[i])
+        if status[i] == st.ACTIVE:
+            count += 1
+            t_min = min(t_min, clock[i])
+    return count, t_min, d_max
+
+
+@njit(cache=True)
+def movers(order, status, clock, t_end, below, work):
+    """Number m of ACTIVE particles whose clock is before ``t_end``; if m < ``below``, their
+    indices are also written to ``work[:m]`` in the sequence ``order`` (the work list of a
+    call after contacts)."""
+    m = 0
+    for i in range(status.shape[0]):
+        if status[i] == st.ACTIVE and clock[i] < t_end:
+            m += 1
+    if m < below:
+        k = 0
+        for q in range(order.shape[0]):
+            i = order[q]
+            if status[i] == st.ACTIVE and clock[i] < t_end:
+                work[k] = i
+                k += 1
+    return m
+
+
+@njit(cache=True)
 def count_events(ev_kind, ev_other, status):
     """Number of events :func:`fill_events` records: every wall contact, and each contact
     pair once (from its lower index, or from the moving particle when the partner is a

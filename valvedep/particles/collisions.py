@@ -467,9 +467,11 @@ def pair_candidates(vel, snap_vel, snap_time, clock, lo_x, lo_y, cell, rows, nbu
 
 @njit(cache=True)
 def resolve_pairs(pos, vel, clock, status, snap_pos, snap_vel, snap_time, best_t, best_j,
-                  ev_kind, ev_other, end_pos, end_vel, end_time):
+                  ev_kind, ev_other, end_pos, end_vel, end_time, mask):
     """Accept mutual earliest candidates (or hits on deposits), rewind both particles to the
-    contact time and record EV_PAIR events. Returns the number of accepted pairs.
+    contact time and record EV_PAIR events. Returns the number of accepted pairs. Only the
+    participants (``mask``, see :func:`participants`) are read: the others' ``best_j`` is
+    left from an earlier call.
 
     The state each rewound particle had (at the end of its step) is kept in ``end_pos``,
     ``end_vel``, ``end_time``: a ``PASS`` outcome puts it back, as if the contact had not
@@ -477,6 +479,8 @@ def resolve_pairs(pos, vel, clock, status, snap_pos, snap_vel, snap_time, best_t
     n = pos.shape[0]
     count = 0
     for i in range(n):
+        if not mask[i]:
+            continue
         j = best_j[i]
         if j < 0:
             continue

@@ -50,8 +50,8 @@ from ..constants import STANDARD_GRAVITY
 from ..errors import InputError, SolverError
 from ..fieldarrays import FieldArrays
 from . import state as st
-from .advance import (EV_PAIR, EV_WALL, advance_step, count_events, fill_events,
-                      reset_snapshots)
+from .advance import (EV_PAIR, EV_WALL, active_summary, advance_step, count_events,
+                      fill_events, movers, reset_snapshots)
 from .collisions import (PASS, REBOUND, STICK, apply_outcomes_kernel, build_cells,
                          gather_chords, pair_candidates, participants, resolve_pairs)
 from .forces import (N_PARAMS, P_AXI, P_CA, P_CFL, P_GAP_CHECK, P_GAP_MIN, P_GX, P_GY, P_LIFT,
@@ -303,6 +303,7 @@ class Tracker:
         self.end_time = np.zeros(n)
         self.substeps = np.zeros(n, np.int64)   # sub-steps per particle since creation
         self.order = np.arange(n, dtype=np.int64)
+        self.work = np.zeros(n, np.int64)       # the movers of a call after contacts
         self._since_sort = 0
 
     def workspace_bytes_per_particle(self) -> float:
@@ -338,15 +339,13 @@ class Tracker:
         Particles with an event keep the clock of their contact; particles without one are
         at the end of the step. Call again after :meth:`apply_outcomes` to continue.
         """
-        if len(ps) and ps.diameter.max() > self.max_diameter:
-            raise InputError(f"particle diameter {ps.diameter.max():.3e} m exceeds the "
+        n_active, t_ref, d_max = active_summary(ps.status, ps.time, ps.diameter)
+        if d_max > self.max_diameter:
+            raise InputError(f"particle diameter {d_max:.3e} m exceeds the "
                              f"Tracker's max_diameter {self.max_diameter:.3e} m")
-        n = len(ps)
-        self._workspace(n)
-        active = ps.status == st.ACTIVE
-        if not active.any():
+        self._workspace(len(ps))
+        if n_active == 0:
             return np.zeros(0, EVENT_DTYPE)
-        t_ref = float(np.where(active, ps.time, np.inf).min())   # (no boolean gather)
         if dt is None:
             dt = t_end - t_ref
         if not dt > 0:
@@ -377,11 +376,10 @@ class Tracker:
     def _step(self, ps: st.ParticleSet, t1: float) -> None:
         f = self.field
         n = len(ps)
-        need = (ps.status == st.ACTIVE) & (ps.time < t1)
-        m = int(np.count_nonzero(need))
+        m = movers(self.order, ps.status, ps.time, t1, self.WORK_LIST_BELOW * n, self.work)
         if m < self.WORK_LIST_BELOW * n:
             # a call after contacts: a few particles finish their step; visit only them
-            work = self.order[need[self.order]]
+            work = self.work
             reset_snapshots(ps.pos, ps.vel, ps.time, self.snap_pos, self.snap_vel,
                             self.snap_time, self.ev_kind, self.ev_other)
         else:
@@ -419,7 +417,6 @@ class Tracker:
                     self.cell_start, self.cell_items, self.pcell)
         gather_chords(ps.pos, ps.time, ps.diameter, ps.status, self.snap_pos, self.snap_time,
                       self.cell_start, self.cell_items, nb, self.sdat, self.sbox)
-        self.best_j[:] = -1
         args = (ps.vel, self.snap_vel, self.snap_time, ps.time, lo[0], lo[1], cell, rows, nb,
                 self.cell_start, self.cell_items, self.sdat, self.sbox, ps.ghost, self.best_t,
                 self.best_j, float(self.prm[P_V_SLIDE]), PAIR_CHUNK, self.found_k,
@@ -429,7 +426,7 @@ class Tracker:
                 pair_candidates(*args, False, True)  # a chunk found > PAIR_FOUND contacts
         return resolve_pairs(ps.pos, ps.vel, ps.time, ps.status, self.snap_pos, self.snap_vel,
                              self.snap_time, self.best_t, self.best_j, self.ev_kind,
-                             self.ev_other, self.end_pos, self.end_vel, self.end_time)
+                             self.ev_other, self.end_pos, self.end_vel, self.end_time, mask)
 
     def _events(self, ps: st.ParticleSet) -> np.ndarray:
         ev = np.empty(count_events(self.ev_kind, self.ev_other, ps.status), EVENT_DTYPE)
