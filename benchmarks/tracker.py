@@ -128,13 +128,22 @@ def run_steps(tr, ps, nsteps, dt, rng):
     return psteps, nev
 
 
-def bench_tracker(field, n, nsteps, dt, threads, seed=1):
+#: ``--physics``: every force on (the default), or the least the tracker can do with pair
+#: contacts still on — Stokes drag only, exponential Euler, no size exclusion — which bounds
+#: what a lighter physics could gain.
+PHYSICS = {"full": TrackerOptions(),
+           "minimal": TrackerOptions(schiller_naumann=False, added_mass=False,
+                                     pressure_gradient="off", wall_drag=False, order=1,
+                                     size_exclusion=False, gravity=(0.0, 0.0))}
+
+
+def bench_tracker(field, n, nsteps, dt, threads, seed=1, options=PHYSICS["full"]):
     """Returns (particle-steps per wall second, contacts per particle-step, particle-steps
     per CPU second of this process, tracker, set, sub-steps per particle-step, ns per
     particle-step in each phase of ``Tracker.seconds`` and in the driver loop around it)."""
     numba.set_num_threads(threads)
     rng = np.random.default_rng(seed)
-    tr = Tracker(field, TrackerOptions(), max_diameter=5e-6)
+    tr = Tracker(field, options, max_diameter=5e-6)
     ps = new_set(n, rng)
     run_steps(tr, ps, 2, dt, rng)                       # compile + warm up
     tr.seconds = dict.fromkeys(tr.seconds, 0.0)
@@ -251,6 +260,9 @@ def main(argv=None):
     ap.add_argument("--scale", type=float, default=100.0)
     ap.add_argument("--repeats", type=int, default=3,
                     help="1-thread and all-thread runs, alternated; the medians are reported")
+    ap.add_argument("--physics", choices=sorted(PHYSICS), default="full",
+                    help="full: every force on; minimal: Stokes drag, exponential Euler, pair "
+                    "contacts on (a bound)")
     ap.add_argument("--quick", action="store_true", help="small run (smoke test)")
     a = ap.parse_args(argv)
     set_scale(a.scale)
@@ -265,8 +277,9 @@ def main(argv=None):
     # spell of either (seen: 1.40x and 1.70x for the same code within minutes)
     runs1, runs_all = [], []
     for _ in range(1 if a.quick else max(1, a.repeats)):
-        runs1.append(bench_tracker(field, n, nsteps, dt, 1))
-        runs_all.append(bench_tracker(field, n, nsteps, dt, nthreads))
+        runs1.append(bench_tracker(field, n, nsteps, dt, 1, options=PHYSICS[a.physics]))
+        runs_all.append(bench_tracker(field, n, nsteps, dt, nthreads,
+                                      options=PHYSICS[a.physics]))
     rates1 = [r[0] for r in runs1]
     rates_all = [r[0] for r in runs_all]
     k1 = int(np.argsort(rates1)[len(rates1) // 2])
@@ -290,6 +303,8 @@ def main(argv=None):
          f"{os.cpu_count()} CPUs"),
         ("field elements (P2 velocity, P1 pressure)", f"{ne}"),
         ("scene scale, gap", f"x{a.scale:g}, {GAP * 1e6:.1f} µm"),
+        ("physics", a.physics + (" (every force, ETD2)" if a.physics == "full" else
+                                 " (Stokes drag, exponential Euler, pair contacts)")),
         ("particles, steps, dt", f"{n}, {nsteps}, {dt:.3e} s"),
         ("contacts per particle-step", f"{ev1:.4f}"),
         ("sub-steps per particle-step", f"{sub_per_step:.3f}"),
@@ -320,7 +335,8 @@ def main(argv=None):
     for k, v in rows:
         print(f"  {k:<{w}}  {v}")
     print(json.dumps({
-        "load_avg_before": load0, "load_avg_after": load1, "n_elements": ne, "n_particles": n, "scale": a.scale, "steps": nsteps, "dt_s": dt,
+        "load_avg_before": load0, "load_avg_after": load1, "physics": a.physics,
+        "n_elements": ne, "n_particles": n, "scale": a.scale, "steps": nsteps, "dt_s": dt,
         "steps_per_s_1core": r1, "ns_per_step_1core": phases1, "steps_per_s_all": rall,
         "steps_per_s_1core_runs": rates1, "steps_per_s_all_runs": rates_all, "threads_all": nthreads,
         "scaling_all_over_1": rall / r1, "steps_per_cpu_s_1core": cpu_rate1,
