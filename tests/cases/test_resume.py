@@ -235,16 +235,6 @@ def _same_datasets(a, b) -> None:
                 x, y, equal_nan=x.dtype.kind == "f"), name
 
 
-@pytest.fixture
-def superlu(monkeypatch):
-    """The body-forced flow solves of two-way passes (never cached) with SciPy's SuperLU: MKL
-    PARDISO with 2 threads differs from run to run in the last bits of a few velocity
-    coefficients, between two uninterrupted runs as well, which would hide what these tests
-    look at (bit-identical results); with one thread or SuperLU it is reproducible."""
-    from valvedep.flow import linsolve
-    monkeypatch.setattr(linsolve, "default_method", lambda: "spsolve")
-
-
 def _two_way_iterations(monkeypatch, forced: bool) -> None:
     """``forced``: exactly two sampled two-way passes (the tiny dense case converges after
     one), so that the second pass, whose flow carries the first one's body force, is
@@ -258,7 +248,7 @@ def _two_way_iterations(monkeypatch, forced: bool) -> None:
 @pytest.mark.parametrize("iteration, forced", [(0, False), (1, True)],
                          ids=["first-iteration", "second-iteration"])
 def test_a_two_way_pass_resumed_mid_way_equals_an_uninterrupted_run(
-        tmp_path, monkeypatch, cache, superlu, iteration, forced):
+        tmp_path, monkeypatch, cache, iteration, forced):
     """A two-way pass interrupted after window 2 and resumed keeps the drag reaction sampled
     in windows 0-2: the body force of the next flow solve, the two-way report, the summary and
     every output array equal an uninterrupted run's."""
@@ -284,7 +274,7 @@ def test_a_two_way_pass_resumed_mid_way_equals_an_uninterrupted_run(
 
 
 def test_a_two_way_checkpoint_without_the_drag_reaction_is_not_resumed(
-        tmp_path, monkeypatch, cache, superlu):
+        tmp_path, monkeypatch, cache):
     """A checkpoint of a two-way pass that lacks the sampled drag reaction (as one written
     before the reaction was part of the loop state) would lose the reaction of the windows
     before it: the pass starts afresh instead, and the run equals an uninterrupted one."""

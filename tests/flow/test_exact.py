@@ -52,3 +52,26 @@ def test_fallback_without_pypardiso(monkeypatch):
     import scipy.sparse as sp
     with pytest.raises(InputError, match="pypardiso"):
         solve_sparse(sp.eye(3, format="csr"), np.ones(3), method="pardiso")
+
+
+@pytest.mark.skipif("pardiso" not in available_methods(), reason="needs pypardiso (MKL)")
+def test_pardiso_solves_are_bit_reproducible(monkeypatch):
+    """PARDISO in CNR mode: ten solves of one Taylor–Hood system (a 3 µm land, 21 k DOFs)
+    give the same bits. Without iparm(34) some of them differed in the last bits (1–3 of 7
+    repeats here), and with them the body-forced flows of two-way runs."""
+    from valvedep.flow import taylor_hood
+    from valvedep.flow.fuel import fuel
+    from valvedep.flow.solver import PressureDrive, solve
+    from valvedep.geometry.scenes import plain_land
+    systems = []
+
+    def capture(A, b, method="auto"):
+        systems.append((A, b))
+        return solve_sparse(A, b, method)
+    monkeypatch.setattr(taylor_hood, "solve_sparse", capture)
+    solve(plain_land(land_length=1e-3), fuel(393.15), PressureDrive(5e6), navier_stokes=False)
+    A, b = systems[-1]
+    assert A.shape[0] > 20_000
+    first = solve_sparse(A, b, "pardiso")
+    for _ in range(9):
+        np.testing.assert_array_equal(solve_sparse(A, b, "pardiso"), first)

@@ -27,10 +27,27 @@ METHODS = ("auto", "pardiso", "superlu", "spsolve")
 _PARDISO = []
 
 
+#: PARDISO's conditional numerical reproducibility (CNR) mode, iparm(34) > 0: the parallel
+#: factorisation with this fixed number of threads gives the same bits on every run. Without
+#: it, 1–4 of 9 repeated solves of one 21 k- or 38 k-DOF Taylor–Hood system differed in the
+#: last bits of some coefficients (and the body-forced flows of two-way runs with them); with
+#: it, 0 of 9, for 0–12 % more solve time. (MKL's manual says CNR needs the serial METIS
+#: ordering, iparm(2) = 2; the parallel one, iparm(2) = 3, that MKL picks here measured
+#: reproducible too and is 35 % faster, and ``tests/flow/test_exact.py`` checks ten repeats.)
+PARDISO_CNR_THREADS = 2
+
+
 def _pardiso_solver():
-    """One PARDISO handle per process (creating one searches for the MKL library, ~1 s)."""
+    """One PARDISO handle per process (creating one searches for the MKL library, ~1 s),
+    in CNR mode (:data:`PARDISO_CNR_THREADS`)."""
     if not _PARDISO:
-        _PARDISO.append(_pypardiso.PyPardisoSolver(mtype=11))
+        solver = _pypardiso.PyPardisoSolver(mtype=11)
+        # MKL fills iparm with its defaults on the first call (iparm(1) = 0), overwriting
+        # iparm(34): make that call on a 2 x 2 system, then switch CNR on
+        solver.solve(sp.csr_matrix(np.array([[2.0, 1.0], [1.0, 3.0]])), np.ones(2))
+        solver.free_memory(everything=False)
+        solver.set_iparm(34, PARDISO_CNR_THREADS)
+        _PARDISO.append(solver)
     return _PARDISO[0]
 
 
