@@ -85,20 +85,7 @@ DROP = {"seconds", "timings", "out_dir", "flow_cached", "resumed_from_window"}
 
 
 @pytest.fixture(scope="module")
-def cache(tmp_path_factory):
-    """One flow cache for the in-process tests below (entries are keyed by the flow state)."""
-    path = tmp_path_factory.mktemp("cache")
-    old = os.environ.get("VALVEDEP_CACHE")
-    os.environ["VALVEDEP_CACHE"] = str(path)
-    yield path
-    if old is None:
-        os.environ.pop("VALVEDEP_CACHE")
-    else:
-        os.environ["VALVEDEP_CACHE"] = old
-
-
-@pytest.fixture(scope="module")
-def uninterrupted(tmp_path_factory, cache):
+def uninterrupted(tmp_path_factory, flow_cache):
     from tinycase import tiny
     from valvedep.cases.runner import run_case
     out = tmp_path_factory.mktemp("uninterrupted")
@@ -186,7 +173,7 @@ def test_a_resume_with_other_post_processing_equals_a_fresh_run_with_it(
         assert resumed["risk"][key] != full["risk"][key], key
 
 
-def test_a_feedback_epoch_checkpoint_of_another_gap_is_not_resumed(tmp_path, monkeypatch, cache):
+def test_a_feedback_epoch_checkpoint_of_another_gap_is_not_resumed(tmp_path, monkeypatch, flow_cache):
     """With deposit feedback the packing fraction sets the next epoch's gap, so a checkpoint of
     epoch 1 taken with another packing fraction holds another gap's state: it is not resumed
     (the gap is part of the pass key), and the run equals a fresh one; with the same packing
@@ -248,7 +235,7 @@ def _two_way_iterations(monkeypatch, forced: bool) -> None:
 @pytest.mark.parametrize("iteration, forced", [(0, False), (1, True)],
                          ids=["first-iteration", "second-iteration"])
 def test_a_two_way_pass_resumed_mid_way_equals_an_uninterrupted_run(
-        tmp_path, monkeypatch, cache, iteration, forced):
+        tmp_path, monkeypatch, flow_cache, iteration, forced):
     """A two-way pass interrupted after window 2 and resumed keeps the drag reaction sampled
     in windows 0-2: the body force of the next flow solve, the two-way report, the summary and
     every output array equal an uninterrupted run's."""
@@ -274,7 +261,7 @@ def test_a_two_way_pass_resumed_mid_way_equals_an_uninterrupted_run(
 
 
 def test_a_two_way_checkpoint_without_the_drag_reaction_is_not_resumed(
-        tmp_path, monkeypatch, cache):
+        tmp_path, monkeypatch, flow_cache):
     """A checkpoint of a two-way pass that lacks the sampled drag reaction (as one written
     before the reaction was part of the loop state) would lose the reaction of the windows
     before it: the pass starts afresh instead, and the run equals an uninterrupted one."""

@@ -23,17 +23,9 @@ AXES = ["fuel.temperature=100:120:20", "colloid.concentration=1e-4,1e-3"]
 
 
 @pytest.fixture(scope="module", autouse=True)
-def _shared_cache(tmp_path_factory):
-    """One flow cache for this file (entries are keyed by the flow state, so sharing is safe
-    and each temperature is solved once)."""
-    import os
-    old = os.environ.get("VALVEDEP_CACHE")
-    os.environ["VALVEDEP_CACHE"] = str(tmp_path_factory.mktemp("cache"))
-    yield
-    if old is None:
-        os.environ.pop("VALVEDEP_CACHE")
-    else:
-        os.environ["VALVEDEP_CACHE"] = old
+def _shared_cache(flow_cache):
+    """One flow cache for this file: each temperature is solved once."""
+    yield flow_cache
 
 
 def small():

@@ -29,21 +29,7 @@ FAST = {"particles": 60, "seed": 3}
 
 
 @pytest.fixture(scope="module")
-def cache(tmp_path_factory):
-    """One flow cache for the module, for this process and the subprocesses (entries are keyed
-    by the flow state, so sharing is safe)."""
-    path = tmp_path_factory.mktemp("cache")
-    old = os.environ.get("VALVEDEP_CACHE")
-    os.environ["VALVEDEP_CACHE"] = str(path)
-    yield path
-    if old is None:
-        os.environ.pop("VALVEDEP_CACHE")
-    else:
-        os.environ["VALVEDEP_CACHE"] = old
-
-
-@pytest.fixture(scope="module")
-def uninterrupted(tmp_path_factory, cache):
+def uninterrupted(tmp_path_factory, flow_cache):
     """The reference: the slow sweep in one go (one worker; workers do not change results)."""
     out = tmp_path_factory.mktemp("uninterrupted")
     case = tiny(numerics=SLOW)
@@ -91,7 +77,7 @@ def _columns(path: Path) -> dict:
 
 
 @pytest.mark.parametrize("workers", [1, 2])
-def test_sigkill_then_resume_equals_an_uninterrupted_sweep(tmp_path, cache, uninterrupted, workers):
+def test_sigkill_then_resume_equals_an_uninterrupted_sweep(tmp_path, flow_cache, uninterrupted, workers):
     case = tmp_path / "case.toml"
     case.write_text(tiny_toml("tiny", numerics=SLOW))
     out = tmp_path / "killed"
@@ -145,7 +131,7 @@ def test_sigkill_then_resume_equals_an_uninterrupted_sweep(tmp_path, cache, unin
 
 # --- what --resume refuses, in one line ------------------------------------------------------
 @pytest.fixture(scope="module")
-def _finished(tmp_path_factory, cache):
+def _finished(tmp_path_factory, flow_cache):
     where = tmp_path_factory.mktemp("finished")
     case = where / "case.toml"
     case.write_text(tiny_toml("tiny", numerics=FAST))
@@ -210,7 +196,7 @@ def test_a_damaged_checkpoint_is_one_line_and_exit_code_2(fast_sweep, capsys, da
         assert _completed(path) == 2
 
 
-def test_resume_without_a_checkpoint_starts_from_scratch(tmp_path, cache, capsys):
+def test_resume_without_a_checkpoint_starts_from_scratch(tmp_path, flow_cache, capsys):
     case = tmp_path / "case.toml"
     case.write_text(tiny_toml("tiny", numerics=FAST))
     assert main(["sweep", str(case), "--set", "colloid.concentration=1e-4", "--out",
