@@ -208,22 +208,9 @@ def participants(pos, snap_pos, clock, snap_time, status, diam, ghost, mask, mid
         partial[c, 4] = lo_y
         partial[c, 5] = hi_y
         partial[c, 6] = targets
-    count = 0
-    chord = 0.0
-    d_max = 0.0
-    lo_x = np.inf
-    lo_y = np.inf
-    hi_y = -np.inf
-    targets = 0
-    for c in range(nchunks):
-        count += int(partial[c, 0])
-        targets += int(partial[c, 6])
-        chord = max(chord, partial[c, 1])
-        d_max = max(d_max, partial[c, 2])
-        lo_x = min(lo_x, partial[c, 3])
-        lo_y = min(lo_y, partial[c, 4])
-        hi_y = max(hi_y, partial[c, 5])
-    return count, chord, d_max, lo_x, lo_y, hi_y, targets
+    return (int(partial[:, 0].sum()), partial[:, 1].max(), partial[:, 2].max(),
+            partial[:, 3].min(), partial[:, 4].min(), partial[:, 5].max(),
+            int(partial[:, 6].sum()))
 
 
 @njit(cache=True)
