@@ -3,14 +3,17 @@
     python benchmarks/transient_solver.py [--rounds 3] [--steps 20]
 
 For each scene — ``worn-land`` at 5 MPa, ``servo-land`` at 5 MPa and ``metering-edge`` at
-0.1 MPa — one :class:`~valvedep.flow.unsteady.TransientSolver` per factorisation
-(``linear_solver`` ``"pardiso"`` and ``"superlu"``, set up once) integrates ``--steps``
-steps from the Stokes flow at Courant number 2 (the time-resolved run's default step).
-The two run alternately, ``--rounds`` times, the order swapped every round; the machine is
-shared, so the ratio is paired within a round (median of the pairs). Per scene: DOFs,
-seconds per step (median), factorisations and GMRES iterations per run, and the largest
-difference of the final velocities (relative). Prints a table and a JSON line
-(``superlu_over_pardiso`` per scene).
+0.1 MPa — one :class:`~valvedep.flow.unsteady.TransientSolver` per variant (set up once)
+integrates ``--steps`` steps from the Stokes flow at Courant number 2 (the time-resolved
+run's default step). The variants (:data:`VARIANTS`): PARDISO by its phases with a
+factorisation every step (the default where pypardiso is installed), PARDISO with the
+lagged factorisation of up to 12 GMRES iterations, and SuperLU with the lagged one (the
+fallback, and the default before). They run alternately, ``--rounds`` times, the order
+reversed every round; the machine is shared, so each ratio is paired within a round
+(median of the pairs). Per scene: DOFs, seconds per step (median), factorisations and
+GMRES iterations per run, and the largest difference of the final velocities from the
+SuperLU run's (relative). Prints a table and a JSON line (``superlu_over_pardiso``: the
+fallback's time per step over the default's, per scene).
 """
 
 from __future__ import annotations
@@ -29,7 +32,10 @@ from valvedep.flow.solver import scene_problem
 from valvedep.flow.unsteady import TransientSolver
 
 SCENES = (("worn-land", 5e6), ("servo-land", 5e6), ("metering-edge", 1e5))
-METHODS = ("pardiso", "superlu")
+#: (label, linear_solver, lagged_iterations)
+VARIANTS = (("pardiso", "pardiso", 0), ("pardiso-lagged", "pardiso", 12),
+            ("superlu", "superlu", 12))
+METHODS = tuple(v[0] for v in VARIANTS)
 
 
 def _scene(name: str, pressure: float):
@@ -54,8 +60,9 @@ def main(argv=None) -> int:
     rows, out = [], {}
     for name, pressure in SCENES:
         space, bc, rho_hat, u0, dt = _scene(name, pressure)
-        solvers = {m: TransientSolver(space, bc, mu=1.0, rho=rho_hat, linear_solver=m)
-                   for m in METHODS}
+        solvers = {label: TransientSolver(space, bc, mu=1.0, rho=rho_hat, linear_solver=m,
+                                          lagged_iterations=lag)
+                   for label, m, lag in VARIANTS}
         times = {m: [] for m in METHODS}
         finals, counts = {}, {}
         for r in range(args.rounds):
@@ -69,16 +76,18 @@ def main(argv=None) -> int:
                 finals[m] = res.u
                 counts[m] = (s.linear.factorisations, s.linear.iterations)
         ratio = statistics.median(b / a for a, b in zip(times["pardiso"], times["superlu"]))
-        diff = float(np.abs(finals["pardiso"] - finals["superlu"]).max()
-                     / np.abs(finals["pardiso"]).max())
+        ref = finals["superlu"]
+        diff = {m: float(np.abs(finals[m] - ref).max() / np.abs(ref).max()) for m in METHODS}
         n = solvers["pardiso"].n
         for m in METHODS:
-            rows.append((name, n, m, statistics.median(times[m]), *counts[m]))
-        out[name] = {"n_dofs": int(n), "superlu_over_pardiso": ratio, "final_difference": diff,
+            rows.append((name, n, m, statistics.median(times[m]), *counts[m], diff[m]))
+        out[name] = {"n_dofs": int(n), "superlu_over_pardiso": ratio,
+                     "final_difference": max(diff.values()),
                      **{f"{m}_s_per_step": statistics.median(times[m]) for m in METHODS}}
-    print(f"{'scene':<15}{'DOFs':>8}  {'method':<9}{'s/step':>9}{'factorisations':>16}{'GMRES its':>11}")
-    for name, n, m, t, f, it in rows:
-        print(f"{name:<15}{n:>8}  {m:<9}{t:>9.3f}{f:>16}{it:>11}")
+    print(f"{'scene':<15}{'DOFs':>8}  {'variant':<16}{'s/step':>9}{'factorisations':>16}"
+          f"{'GMRES its':>11}{'difference':>12}")
+    for name, n, m, t, f, it, d in rows:
+        print(f"{name:<15}{n:>8}  {m:<16}{t:>9.3f}{f:>16}{it:>11}{d:>12.1e}")
     print(json.dumps({"benchmark": "transient_solver", "steps": args.steps,
                       "rounds": args.rounds, "scenes": out}))
     return 0

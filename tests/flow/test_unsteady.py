@@ -13,7 +13,8 @@ from valvedep.cases.verification.unsteady import temporal_convergence_study
 from valvedep.errors import InputError
 from valvedep.flow.stability import assess_stability, mean_period, rms_over_mean
 from valvedep.flow.taylor_hood import BoundaryData, TaylorHoodSpace, solve_steady
-from valvedep.flow.unsteady import ConvectionAssembler, SnapshotStore, TransientSolver
+from valvedep.flow.unsteady import (BackflowAssembler, ConvectionAssembler, SnapshotStore,
+                                    TransientSolver)
 from valvedep.geometry.cylinder import HEIGHT, cylinder_channel
 
 
@@ -26,6 +27,21 @@ def test_convection_assembler_matches_scikit_fem(axisymmetric):
     ca = ConvectionAssembler(space)
     C = sp.coo_matrix((ca.values(u), (ca.rows, ca.cols)), shape=ref.shape).tocsr()
     assert abs(C - ref).max() <= 1e-13 * abs(ref).max()
+
+
+@pytest.mark.parametrize("axisymmetric", [False, True])
+def test_backflow_assembler_matches_scikit_fem(axisymmetric):
+    d = cylinder_channel(4)
+    space = TaylorHoodSpace(d.mesh, axisymmetric=axisymmetric)
+    # a random wind enters and leaves through the outlet: both signs of (beta.n)
+    u = np.random.default_rng(5).standard_normal(space.n_u)
+    facets = d.boundaries["outlet"]
+    fb = space.facet_basis(facets)
+    ref = asm(space.forms["backflow"], fb, wind=fb.interpolate(u))
+    ba = BackflowAssembler(space, facets)
+    S = sp.coo_matrix((ba.values(u), (ba.rows, ba.cols)), shape=ref.shape).tocsr()
+    assert abs(ref).max() > 0
+    assert abs(S - ref).max() <= 1e-13 * abs(ref).max()
 
 
 @pytest.mark.parametrize("axisymmetric", [False, True])

@@ -217,6 +217,10 @@ class Factorization:
     ----------
     indptr, indices : the CSR pattern (sorted indices) of every matrix to be factorised.
     method : {"auto", "pardiso", "superlu", "spsolve"}
+    refinement : int, optional
+        PARDISO's iterative refinement steps per solve (iparm(8); None: MKL's default, two).
+        A caller that wraps the solves in its own Krylov iteration sets 0: each refinement
+        step costs a forward and backward substitution.
 
     Attributes
     ----------
@@ -225,7 +229,8 @@ class Factorization:
     n_factor, n_solve : int
     """
 
-    def __init__(self, indptr: np.ndarray, indices: np.ndarray, method: str = "auto"):
+    def __init__(self, indptr: np.ndarray, indices: np.ndarray, method: str = "auto",
+                 refinement: int | None = None):
         if method == "auto":
             method = default_method()
         if method not in METHODS:
@@ -236,6 +241,7 @@ class Factorization:
             raise InputError("linear solver 'pardiso' needs pypardiso, which is not "
                              f"installed; available: {', '.join(available_methods())}")
         self.method = method
+        self.refinement = refinement
         self.n = len(indptr) - 1
         self.indptr = np.asarray(indptr, dtype=np.int32)
         self.indices = np.asarray(indices, dtype=np.int32)
@@ -280,6 +286,8 @@ class Factorization:
                 self._solver.pt = np.zeros_like(base.pt)
                 self._solver.iparm = base.iparm.copy()
                 self._solver.set_iparm(12, 0)           # CSR, not transposed
+                if self.refinement is not None:
+                    self._solver.set_iparm(8, int(self.refinement))
             dummy = np.zeros(self.n)
             if not self._analysed:
                 t0 = time.perf_counter()

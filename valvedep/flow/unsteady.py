@@ -55,6 +55,67 @@ def mass_axisymmetric(u, v, w):
     return dot(u, v) * w.x[1]
 
 
+def _components(cell_basis) -> list:
+    """The local indices of the basis functions of each velocity component (of the cell
+    basis, where none vanishes: on a facet the functions of the opposite nodes do)."""
+    n_loc = len(cell_basis.basis)
+    val = np.array([np.asarray(cell_basis.basis[k][0])[:, :1] for k in range(n_loc)])
+    comp = np.argmax(np.abs(val).reshape(n_loc, 2, -1).max(axis=2), axis=1)
+    return [np.flatnonzero(comp == c) for c in (0, 1)]
+
+
+def _scalar_basis(basis, loc: list, gradients: bool = False):
+    """(values (k, c, E, q)[, gradients (k, c, d, E, q)], ``loc``) of a vector P2 basis (cell
+    or facet) whose component ``c`` is carried by the local functions ``loc[c]``
+    (:func:`_components`), checked to be a scalar basis times the unit vectors."""
+    n_loc = len(basis.basis)
+    val = np.array([np.asarray(basis.basis[k][0]) for k in range(n_loc)])
+    if len(loc[0]) != len(loc[1]) or not np.allclose(val[loc[0], 0], val[loc[1], 1]) \
+            or np.any(val[loc[0], 1]) or np.any(val[loc[1], 0]):
+        raise SolverError("velocity basis is not a scalar basis times unit vectors")
+    if not gradients:
+        return val, loc
+    return val, np.array([basis.basis[k][0].grad for k in range(n_loc)]), loc
+
+
+def _block_pattern(element_dofs: np.ndarray, loc: list) -> tuple[np.ndarray, np.ndarray]:
+    """Global (rows, cols) of the element matrices of a scalar form applied to each velocity
+    component: for component c, the (s, s, E) block of the DOFs ``element_dofs[loc[c]]``."""
+    ns = len(loc[0])
+    rows, cols = [], []
+    for c in (0, 1):
+        d = element_dofs[loc[c]]                          # (s, E)
+        rows.append(np.broadcast_to(d[:, None, :], (ns, ns, d.shape[1])).ravel())
+        cols.append(np.broadcast_to(d[None, :, :], (ns, ns, d.shape[1])).ravel())
+    return np.concatenate(rows).astype(np.int64), np.concatenate(cols).astype(np.int64)
+
+
+class BackflowAssembler:
+    """Assemble the backflow term ``S(β)_{ij} = −∫_Γ (β·n)₋ φ_j·φ_i (r) ds`` of open
+    boundaries (:func:`valvedep.flow.forms.backflow_stabilization`) into a fixed pattern,
+    from facet basis values precomputed once (as :class:`ConvectionAssembler`: the same
+    scalar matrix in both velocity components).
+    """
+
+    def __init__(self, space: TaylorHoodSpace, facets: np.ndarray) -> None:
+        fb = space.facet_basis(facets)
+        val, loc = _scalar_basis(fb, _components(space.basis_u))
+        self._val = val                                   # (k, c, F, q)
+        self._phi = np.ascontiguousarray(val[loc[0], 0])  # (s, F, q)
+        weight = fb.dx * (np.asarray(fb.global_coordinates())[1] if space.axisymmetric else 1.0)
+        self._phi_w = self._phi * weight[None]
+        self._normal = np.asarray(fb.normals)             # (2, F, q)
+        self._dofs = fb.element_dofs                      # (k, F)
+        self.rows, self.cols = _block_pattern(fb.element_dofs, loc)
+
+    def values(self, u: np.ndarray) -> np.ndarray:
+        """Entries of ``S(u)`` in the order of :attr:`rows`, :attr:`cols`."""
+        beta = np.einsum("ke,kceq->ceq", u[self._dofs], self._val, optimize=True)
+        inflow = -np.minimum(np.einsum("ceq,ceq->eq", beta, self._normal), 0.0)
+        local = np.einsum("ieq,jeq->ije", self._phi_w, self._phi * inflow[None], optimize=True)
+        return np.concatenate([local.ravel(), local.ravel()])
+
+
 class ConvectionAssembler:
     """Assemble ``C(β)_{ij} = ∫_Ω ((β·∇)φ_j)·φ_i (r) dA`` into a fixed sparsity pattern;
     with ``skew`` (Temam's form) ``+ ½ ∫_Ω (∇·β) φ_j·φ_i (r) dA``.
@@ -80,13 +141,7 @@ class ConvectionAssembler:
     def __init__(self, space: TaylorHoodSpace, skew: bool = False) -> None:
         bu = space.basis_u
         self.skew = bool(skew)
-        n_loc = len(bu.basis)
-        val = np.array([np.asarray(bu.basis[k][0]) for k in range(n_loc)])        # (k, c, E, q)
-        grd = np.array([bu.basis[k][0].grad for k in range(n_loc)])         # (k, c, d, E, q)
-        comp = np.argmax(np.abs(val).reshape(n_loc, 2, -1).max(axis=2), axis=1)
-        loc = [np.flatnonzero(comp == c) for c in (0, 1)]
-        if len(loc[0]) != len(loc[1]) or not np.allclose(val[loc[0], 0], val[loc[1], 1]):
-            raise SolverError("velocity basis is not a scalar basis times unit vectors")
+        val, grd, loc = _scalar_basis(bu, _components(bu), gradients=True)
         self._val = val                                   # for interpolating the wind
         self._phi = np.ascontiguousarray(val[loc[0], 0])  # (s, E, q)
         self._dphi = np.ascontiguousarray(grd[loc[0], 0])  # (s, d, E, q)
@@ -98,14 +153,7 @@ class ConvectionAssembler:
         if space.axisymmetric:
             self._div = self._div + val[:, 1] / np.asarray(bu.global_coordinates())[1][None]
         self._dofs = bu.element_dofs                     # (k, E)
-        ns = len(loc[0])
-        rows, cols = [], []
-        for c in (0, 1):
-            d = bu.element_dofs[loc[c]]                   # (s, E)
-            rows.append(np.broadcast_to(d[:, None, :], (ns, ns, d.shape[1])).ravel())
-            cols.append(np.broadcast_to(d[None, :, :], (ns, ns, d.shape[1])).ravel())
-        self.rows = np.concatenate(rows).astype(np.int64)
-        self.cols = np.concatenate(cols).astype(np.int64)
+        self.rows, self.cols = _block_pattern(bu.element_dofs, loc)
 
     def wind(self, u: np.ndarray) -> np.ndarray:
         """The velocity ``u`` at the quadrature points, (2, E, q)."""
@@ -178,40 +226,58 @@ class LaggedFactorization:
     (:func:`~valvedep.flow.linsolve.gmres`) from the previous solution to a relative residual
     of ``rtol``; when it needs more than ``max_iterations`` iterations the current matrix is
     factorised afresh (and solved directly). With
-    ``max_iterations = 0`` every step is factorised (a direct solve per step).
+    ``max_iterations = 0`` every step is factorised (a direct solve per step, and one step
+    of iterative refinement).
 
-    Factorisation (``linear_solver="auto"``): SuperLU (``scipy.sparse.linalg.splu``). Its
-    factorisation is slower than PARDISO's above ~20 k DOFs, but its solves are 2–4 times
-    faster (pypardiso checks and copies the matrix on every call), and the lagged scheme
-    makes about ten solves per factorisation: per step 0.54–0.71 of PARDISO's time on
-    14.7–34.5 k DOFs, the same solution to 4·10⁻¹⁴ (``python benchmarks/transient_solver.py``).
-    ``"pardiso"`` (own handle, reproducible mode) is kept as a choice.
+    Factorisation (``linear_solver="auto"``): PARDISO where pypardiso is installed, called
+    by its phases (:class:`~valvedep.flow.linsolve.Factorization`: the analysis once for
+    the step's fixed pattern, a numerical factorisation per step, solves without MKL's own
+    refinement), and then a direct solve every step (``max_iterations`` None means 0): its
+    factorisation of these systems is about 5 times faster than SuperLU's and fills half as
+    much, so factorising is cheaper than five preconditioned iterations. Elsewhere SuperLU
+    (``scipy.sparse.linalg.splu``, COLAMD) with ``max_iterations`` 12. Per step, from the
+    Stokes flow, SuperLU's path takes 3.2, 1.1 and 1.9 times the PARDISO one on the worn land
+    (14.7 k DOFs), the servo land (22.6 k) and the metering edge (34.5 k); the final states
+    differ by 5·10⁻⁹–1·10⁻⁷ of the largest velocity, the GMRES tolerance's size
+    (``python benchmarks/transient_solver.py``).
     """
 
-    def __init__(self, linear_solver: str = "auto", max_iterations: int = 12,
+    def __init__(self, linear_solver: str = "auto", max_iterations: int | None = None,
                  rtol: float = 1e-10) -> None:
         self.linear_solver = linear_solver
+        if max_iterations is None:
+            max_iterations = 0 if self.method() == "pardiso" else 12
         self.max_iterations = int(max_iterations)
         self.rtol = float(rtol)
         self.factorisations = 0
         self.iterations = 0
         self._solve = None
+        self._pardiso = None
         self._x = None
 
     def _factor(self, A) -> None:
         from . import linsolve
-        method = "superlu" if self.linear_solver == "auto" else self.linear_solver
-        if method == "pardiso" and linsolve.pardiso_module() is not None:
-            if not hasattr(self, "_pardiso"):
-                self._pardiso = linsolve.new_pardiso_handle()    # reproducible (CNR)
-            Af = sp.csr_matrix(A, copy=True)
-            self._pardiso.factorize(Af)
-            self._solve = lambda r, Af=Af: self._pardiso.solve(Af, r)
+        method = self.method()
+        if method == "pardiso":
+            A = sp.csr_matrix(A)
+            if self._pardiso is None or self._pardiso.n != A.shape[0]:
+                # the pattern is the step's, fixed: PARDISO's analysis once, then phase 22
+                self._pardiso = linsolve.Factorization(A.indptr, A.indices, "pardiso",
+                                                       refinement=0)
+            self._pardiso.factor(A.data)
+            self._solve = self._pardiso.solve
         else:
             import scipy.sparse.linalg as spla
             lu = spla.splu(sp.csc_matrix(A))
             self._solve = lu.solve
         self.factorisations += 1
+
+    def method(self) -> str:
+        """The factorisation used: ``"pardiso"`` or ``"superlu"``."""
+        from . import linsolve
+        if self.linear_solver in ("auto", "pardiso") and linsolve.pardiso_module() is not None:
+            return "pardiso"
+        return "superlu"
 
     def solve(self, A, b: np.ndarray) -> np.ndarray:
         """``A⁻¹ b`` (to ``rtol`` when iterating)."""
@@ -379,9 +445,10 @@ class TransientSolver:
         See :func:`valvedep.flow.linsolve.solve_sparse`.
     t0 : float
         Time at which ``bc`` is first evaluated.
-    lagged_iterations : int
+    lagged_iterations : int, optional
         GMRES iterations preconditioned by an earlier step's factorisation before the
-        matrix is factorised again (:class:`LaggedFactorization`; 0: factorise every step).
+        matrix is factorised again (:class:`LaggedFactorization`; 0: factorise every step;
+        None: the factorisation's default, 0 with PARDISO and 12 with SuperLU).
     convection : {"convective", "skew"}
         Form of the convection term (:class:`ConvectionAssembler`). ``"convective"``
         (default) is the steady solver's form, so a steady solution is a fixed point of the
@@ -398,7 +465,7 @@ class TransientSolver:
 
     def __init__(self, space: TaylorHoodSpace, bc, *, mu: float, rho: float,
                  body_force: Callable | None = None, linear_solver: str = "auto",
-                 t0: float = 0.0, lagged_iterations: int = 12,
+                 t0: float = 0.0, lagged_iterations: int | None = None,
                  convection: str = "convective", grad_div: float = 0.0) -> None:
         if convection not in self.CONVECTION_FORMS:
             raise InputError(f"convection must be one of {self.CONVECTION_FORMS}, "
@@ -443,12 +510,15 @@ class TransientSolver:
             fixed.append(np.array([nu]))
         self.fixed = np.unique(np.concatenate(fixed)).astype(np.int64)
         self.free = np.setdiff1d(np.arange(n), self.fixed)
-        self.pattern = _Pattern(n, [K, Mfull], (self.conv.rows, self.conv.cols),
-                                self.free, self.fixed)
+        # the convection and the backflow terms, all about the step's wind: one assembly
+        self.wind_terms = [self.conv] + [BackflowAssembler(space, fc) for fc in b0.backflow
+                                         if len(fc)]
+        wind_rc = (np.concatenate([a.rows for a in self.wind_terms]),
+                   np.concatenate([a.cols for a in self.wind_terms]))
+        self.pattern = _Pattern(n, [K, Mfull], wind_rc, self.free, self.fixed)
         self.K_data = self.pattern.data(K)
         self.M_data = self.pattern.data(Mfull)
-        self.conv_pos = self.pattern.positions(self.conv.rows, self.conv.cols)
-        self.backflow_bases = [space.facet_basis(fc) for fc in b0.backflow if len(fc)]
+        self.wind_pos = self.pattern.positions(*wind_rc)
         self._F_static = None
         self._F_static = None if self.time_dependent else self._load(t0)
         self.seconds_setup = time.perf_counter() - t_build
@@ -478,13 +548,9 @@ class TransientSolver:
         return x[self.fixed]
 
     def _convection_data(self, wind: np.ndarray) -> np.ndarray:
-        pat = self.pattern
-        data = np.bincount(self.conv_pos, weights=self.conv.values(wind), minlength=pat.nnz)
-        f = self.space.forms
-        for fb in self.backflow_bases:
-            S = asm(f["backflow"], fb, wind=fb.interpolate(wind)).tocoo()
-            data += np.bincount(pat.positions(S.row, S.col), weights=S.data, minlength=pat.nnz)
-        return data
+        """The convection and backflow matrices about ``wind``, on the pattern."""
+        values = np.concatenate([a.values(wind) for a in self.wind_terms])
+        return np.bincount(self.wind_pos, weights=values, minlength=self.pattern.nnz)
 
     def step(self, u_n: np.ndarray, u_nm1: np.ndarray | None, t_new: float, dt: float,
              timing: dict) -> tuple[np.ndarray, np.ndarray]:
