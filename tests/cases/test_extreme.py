@@ -135,3 +135,26 @@ def test_35_MPa_fails_in_one_line_naming_the_target_and_the_reached_reynolds_num
     steps = int(re.search(r"would take (\d+) steps", message)[1])
     assert steps > 2000 and "numerics.unsteady_max_steps = 2000" in message
     assert "\n" not in message
+
+
+@pytest.mark.slow
+def test_35_MPa_runs_with_a_time_integrated_flow_at_courant_4(capsys):
+    """The same scene run as the bundled worn land is (Courant 4, spin-up and window of 2
+    transits: 1200 steps, about 2 min): a time-integrated flow, a closed mass balance, a
+    leakage below the Stokes flow's (inertia only adds losses) and the heating and Barus
+    estimates in the output (docs/unsteady-flow.md, "35 MPa over a 0.3 mm land")."""
+    from valvedep.cases.flowcache import fluid_of
+    from valvedep.cases.progress import Progress
+    from valvedep.cases.scene import build_domain
+    from valvedep.flow import PressureDrive, solve
+    case = scene(drive={"pressure_drop": "35 MPa"}, physics={"navier_stokes": True},
+                 numerics={"particles": 50, "unsteady_courant": 4.0, "unsteady_spinup": 2.0,
+                           "unsteady_window": 2.0})
+    s = run_case(case, write=False, progress=Progress())
+    check_sane(s)
+    err = capsys.readouterr().err
+    assert "viscous heating ΔT ≈ Δp/(ρ c_p) = 19.9 K" in err and "Barus" in err
+    tr = s["flow_time_resolved"]
+    assert tr["steps"] == 1200 and "Re_gap = 756" in tr["why"]
+    stokes = solve(build_domain(case), fluid_of(case), PressureDrive(35e6), navier_stokes=False)
+    assert 0.2 * stokes.leakage_flow_rate() < s["leakage_m3_per_s"] < stokes.leakage_flow_rate()

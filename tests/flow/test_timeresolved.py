@@ -80,6 +80,36 @@ def test_a_flow_still_moving_is_kept_as_looped_snapshots(scene):
     assert type(r).from_dict(d).to_dict() == d
 
 
+def test_the_integration_is_reproducible_to_the_bit(scene):
+    """Two integrations of the same scene give the same snapshots, bit for bit (PARDISO in
+    its conditional-reproducibility mode where it is used; SuperLU is deterministic)."""
+    dom, fl, dr, ns = scene
+    a, b = (integrate_scene(dom, fl, dr, spinup=0.3, window=0.3, snapshots=5) for _ in range(2))
+    np.testing.assert_array_equal(a.snapshots.velocity, b.snapshots.velocity)
+    np.testing.assert_array_equal(a.snapshots.pressure, b.snapshots.pressure)
+
+
+def test_an_integration_restarts_from_a_neighbouring_flows_last_state(scene):
+    """restart_state is the last snapshot of an unsteady window (the settled state of a
+    steady one, None for a flow not integrated in time), and integrate_scene starts from it
+    (a start of another size is refused)."""
+    from valvedep.errors import SolverError
+    from valvedep.flow.timeresolved import restart_state
+    dom, fl, dr, ns = scene
+    f = integrate_scene(dom, fl, dr, spinup=0.3, window=0.3, snapshots=5)
+    assert restart_state(ns) is None
+    np.testing.assert_array_equal(restart_state(f), f.snapshots.velocity[-1])
+    last = f.snapshots.velocity[-1]
+    g = integrate_scene(dom, fl, dr, spinup=0.1, window=0.1, snapshots=3, start=last)
+    # from the developed state the flow stays near the first window's end (measured: leakage
+    # 8e-5 and field 0.10 away); from the Stokes start it is still in its transient (3e-3
+    # and 0.41)
+    assert g.leakage_flow_rate() == pytest.approx(f.leakage_flow_rate(), rel=1e-3)
+    assert np.abs(g.velocity_coefficients - last).max() < 0.2 * np.abs(last).max()
+    with pytest.raises(SolverError, match="velocity coefficients"):
+        integrate_scene(dom, fl, dr, spinup=0.1, window=0.1, start=np.zeros(7))
+
+
 def test_skew_convection_agrees_where_the_mesh_resolves_the_flow(scene):
     """Temam's form differs from the steady solver's by ½(∇·u)u·v, which is small where the
     Taylor–Hood velocity is nearly divergence-free: on this short land the integrated flow

@@ -7,6 +7,7 @@ and the mesh itself. A flow with a particle body force (two-way coupling) is nev
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
@@ -25,6 +26,8 @@ FIELD_CACHE_ENV = "VALVEDEP_CACHE"
 #: — is solved again and a run's results do not depend on what a cache holds. 2: the
 #: mesh-sequenced start of the Navier–Stokes solve.
 SOLVER_REVISION = 2
+#: The same for a time-integrated flow. 1: PARDISO by its phases, a factorisation per step.
+TIME_RESOLVED_REVISION = 1
 
 
 def fluid_of(case: Case):
@@ -42,16 +45,22 @@ def _cache_dir() -> Path:
     return Path(os.environ.get(FIELD_CACHE_ENV, Path.home() / ".cache" / "valvedep"))
 
 
-def flow_key(case: Case, gap: float, navier_stokes: bool, domain, time_resolved: bool = False) -> str:
+def flow_key(case: Case, gap: float, navier_stokes: bool, domain, time_resolved: bool = False,
+             start: np.ndarray | None = None) -> str:
     """Cache key of a flow: the drive and fuel state, the solver choice and its revision
-    (:data:`SOLVER_REVISION`), the settings of a time-integrated flow and the mesh itself
-    (its vertices and triangles, so a changed mesher never reuses a stale field)."""
+    (:data:`SOLVER_REVISION`, :data:`TIME_RESOLVED_REVISION`), the settings of a
+    time-integrated flow and the state it started from (``start``: a later epoch's), and
+    the mesh itself (its vertices and triangles, so a changed mesher never reuses a stale
+    field)."""
     doc = {"geometry": asdict(case.geometry), "gap": gap, "drive": asdict(case.drive),
            "fuel": asdict(case.fuel), "cells": case.numerics.cells_across_gap,
            "ns": navier_stokes, "version": __version__, "solver": SOLVER_REVISION}
     if time_resolved:
-        doc["time_resolved"] = _integration_settings(case)
+        doc["time_resolved"] = dict(_integration_settings(case, start is not None),
+                                    revision=TIME_RESOLVED_REVISION)
     h = hashlib.sha256(json.dumps(doc, sort_keys=True, default=str).encode())
+    if start is not None:
+        h.update(np.ascontiguousarray(start, dtype=np.float64).tobytes())
     h.update(np.ascontiguousarray(domain.vertices).tobytes())
     h.update(np.ascontiguousarray(domain.triangles).tobytes())
     if domain.mesh.doflocs.shape[1] > len(domain.vertices):   # curved (P2) geometry
@@ -59,11 +68,14 @@ def flow_key(case: Case, gap: float, navier_stokes: bool, domain, time_resolved:
     return h.hexdigest()[:20]
 
 
-def _integration_settings(case: Case) -> dict:
-    """The keyword arguments of :func:`valvedep.flow.timeresolved.integrate_scene` a case sets."""
+def _integration_settings(case: Case, restart: bool = False) -> dict:
+    """The keyword arguments of :func:`valvedep.flow.timeresolved.integrate_scene` a case
+    sets (``restart``: for an integration from a neighbouring flow's last state, whose
+    spin-up is ``numerics.unsteady_epoch_spinup``)."""
     from ..flow.timeresolved import BACKFLOW
     n = case.numerics
-    return {"courant": n.unsteady_courant, "spinup": n.unsteady_spinup,
+    return {"courant": n.unsteady_courant,
+            "spinup": n.unsteady_epoch_spinup if restart else n.unsteady_spinup,
             "window": n.unsteady_window, "snapshots": n.unsteady_snapshots,
             "grad_div": n.unsteady_grad_div,
             "backflow": BACKFLOW if n.unsteady_inlet_backflow else ("outlet",)}
@@ -87,29 +99,37 @@ def solve_flow(case: Case, domain, fluid, navier_stokes: bool, gap: float, use_c
     (a flow with a particle body force is never cached); ``warm``: a neighbouring flow to
     start Newton from (:func:`valvedep.flow.solver.solve`). ``time_resolved``: integrate the
     flow in time instead (:func:`valvedep.flow.timeresolved.integrate_scene`), for this
-    reason, telling ``progress`` (callable(float)) the fraction done."""
+    reason, telling ``progress`` (callable(float)) the fraction done; from ``warm``'s last
+    state when it was integrated in time on the same space (a later service epoch:
+    :func:`~valvedep.flow.timeresolved.restart_state`), else from the Stokes flow."""
     from ..flow.field import FlowField
     from ..flow.solver import solve
     from ..flow.taylor_hood import TaylorHoodSpace
     drive = drive_of(case)
     if body_force is not None:
         return solve(domain, fluid, drive, navier_stokes=navier_stokes, body_force=body_force), False
-    key = flow_key(case, gap, navier_stokes, domain, time_resolved is not None)
+    space = functools.cache(lambda: TaylorHoodSpace(        # built when it is needed
+        domain.mesh.scaled(1.0 / domain.length_scale), axisymmetric=domain.axisymmetric))
+    start = None
+    if time_resolved is not None and warm is not None:
+        from ..flow.timeresolved import restart_state
+        start = restart_state(warm)
+        if start is not None and start.shape != (space().basis_u.N,):
+            start = None                   # another mesh: from the Stokes flow
+    key = flow_key(case, gap, navier_stokes, domain, time_resolved is not None, start)
     path = _cache_dir() / f"flow-{key}.npz"
     if use_cache and path.is_file():
-        space = TaylorHoodSpace(domain.mesh.scaled(1.0 / domain.length_scale),
-                                axisymmetric=domain.axisymmetric)
-        entry = _read_cached_flow(path, space.basis_u.N)
+        entry = _read_cached_flow(path, space().basis_u.N)
         if entry is not None:
             u, p, report, snapshots = entry
             return FlowField(domain=domain, fluid=fluid, drive=drive, velocity_coefficients=u,
-                             pressure_coefficients=p, space=space, report=report,
+                             pressure_coefficients=p, space=space(), report=report,
                              info={"cached": True}, snapshots=snapshots), True
     if time_resolved is not None:
         from ..flow.timeresolved import integrate_scene
-        flow = integrate_scene(domain, fluid, drive, why=time_resolved,
+        flow = integrate_scene(domain, fluid, drive, why=time_resolved, start=start,
                                max_steps=case.numerics.unsteady_max_steps, progress=progress,
-                               **_integration_settings(case))
+                               **_integration_settings(case, start is not None))
     else:
         flow = solve(domain, fluid, drive, navier_stokes=navier_stokes, warm=warm)
     if use_cache:

@@ -6,16 +6,20 @@ import sys
 
 
 class Progress:
-    """Stage and fraction reports: a tqdm bar on a terminal, plain lines otherwise (stderr)."""
+    """Stage and fraction reports: a tqdm bar on a terminal, plain lines otherwise (stderr);
+    with ``stages`` False the fractions only (a service epoch: its minutes-long flow
+    integration shows, its stages do not), their labels followed by ``suffix``."""
 
-    def __init__(self, enabled: bool = True):
+    def __init__(self, enabled: bool = True, stages: bool = True, suffix: str = ""):
         self.enabled = enabled
+        self.stages = stages
+        self.suffix = suffix
         self.tty = sys.stderr.isatty()
         self._bar = None
         self._last = -1
 
     def stage(self, name: str) -> None:
-        if not self.enabled:
+        if not (self.enabled and self.stages):
             return
         self.close()
         print(f"valvedep: {name}", file=sys.stderr, flush=True)
@@ -23,6 +27,7 @@ class Progress:
     def fraction(self, label: str, f: float) -> None:
         if not self.enabled:
             return
+        label += self.suffix
         if self.tty:
             if self._bar is None:
                 from tqdm import tqdm

@@ -16,8 +16,10 @@ wall time
     the first window: :data:`SECONDS_PER_PARCEL` per parcel and three transits (the default
     case, one thread, measured by the same script), scaled by ``numerics.transits``; with the
     service integration at most ``service.max_epochs − 1`` further epochs, each a flow solve
-    (the first epoch's solve time, at least :data:`MIN_EPOCH_SOLVE` s) and a window of the
-    parcels that fit into the clearance. Contacts, lift and the step make a case faster or
+    (the first epoch's solve time, at least :data:`MIN_EPOCH_SOLVE` s; for a flow integrated
+    in time, the first integration's seconds per step times the steps of a restarted one,
+    whose spin-up is ``numerics.unsteady_epoch_spinup``) and a window of the parcels that fit
+    into the clearance. Contacts, lift and the step make a case faster or
     slower than the default: the estimate is good to a factor of about two, and it is an
     upper bound on the number of epochs.
 
@@ -104,10 +106,12 @@ def available_bytes() -> float | None:
         return None
 
 
-def estimate(case, plan, fitting_fraction: float, solve_seconds: float, workers: int = 1) -> Estimate:
+def estimate(case, plan, fitting_fraction: float, solve_seconds: float, workers: int = 1,
+             epoch_solve_seconds: float | None = None) -> Estimate:
     """The :class:`Estimate` of ``case`` tracked by ``plan`` (a BatchPlan); ``fitting_fraction``
     of the parcels fit into the clearance (the service epochs track those), the first flow
-    solve took ``solve_seconds``."""
+    solve took ``solve_seconds`` and a later epoch's is expected to take
+    ``epoch_solve_seconds`` (None: as long as the first)."""
     from .schema import AUTO
     now = resident_bytes()
     peak = now + TRACKING_BYTES + PARCEL_BYTES * plan.largest
@@ -115,7 +119,8 @@ def estimate(case, plan, fitting_fraction: float, solve_seconds: float, workers:
     first = SECONDS_PER_PARCEL * n * case.numerics.transits / 3.0 / max(1, min(workers, plan.count))
     total = first
     if case.service.enabled:
-        epoch = max(solve_seconds, MIN_EPOCH_SOLVE) + fitting_fraction * first
+        solve = solve_seconds if epoch_solve_seconds is None else epoch_solve_seconds
+        epoch = max(solve, MIN_EPOCH_SOLVE) + fitting_fraction * first
         total += (case.service.max_epochs - 1) * epoch
     if case.numerics.max_memory != AUTO:
         limit, source = float(case.numerics.max_memory), "(numerics.max_memory)"
@@ -123,6 +128,20 @@ def estimate(case, plan, fitting_fraction: float, solve_seconds: float, workers:
         free = available_bytes()
         limit, source = (None, "") if free is None else (now + free, "available")
     return Estimate(peak, total, first, limit, source, plan.count, plan.largest, workers)
+
+
+def epoch_solve_seconds(case, flow) -> float | None:
+    """The expected wall time of a later service epoch's flow when ``flow`` (the first
+    epoch's) was integrated in time: its seconds per step (measured, also when it came from
+    the cache) times the steps of an integration restarted with the spin-up
+    ``numerics.unsteady_epoch_spinup``; None for a steady flow."""
+    r = getattr(flow, "report", None)
+    if not hasattr(r, "t_spinup") or r.steps <= 0 or flow.snapshots is None:
+        return None
+    n = case.numerics
+    transit = r.t_spinup / n.unsteady_spinup         # s
+    steps = (n.unsteady_epoch_spinup * transit + r.t_window) / r.dt
+    return r.seconds / r.steps * steps
 
 
 def check(est: Estimate, interacting: str = "") -> None:

@@ -142,6 +142,7 @@ class _ResourceCheck:
         self.case, self.timings, self.progress = case, timings, progress
         self.dry_run, self.workers, self.estimate = dry_run, workers, None
         self.planned_flow = None      # a dry run's plan of a time integration (IntegrationPlan)
+        self.epoch_solve_seconds = None   # a later epoch's time integration (resources)
 
     def fits(self, plan, interacting: str = "") -> None:
         """Refuse a plan whose largest batch would not fit, before it is sampled."""
@@ -151,7 +152,7 @@ class _ResourceCheck:
     def __call__(self, sc, plan, reg, fitting_fraction: float) -> None:
         from . import resources
         est = resources.estimate(self.case, plan, fitting_fraction, self.timings.get("flow", 0.0),
-                                 self.workers)
+                                 self.workers, self.epoch_solve_seconds)
         self.estimate = est
         for line in est.lines():
             self.progress.stage(line)
@@ -301,6 +302,9 @@ def track_epoch(case: Case, gap: float, epoch: int, progress: Progress, timings:
                    dry_run=bool(getattr(before_tracking, "dry_run", False)))
     if fl.planned is not None:
         before_tracking.planned_flow = fl.planned
+    if before_tracking is not None:
+        from .resources import epoch_solve_seconds
+        before_tracking.epoch_solve_seconds = epoch_solve_seconds(case, fl.field)
     plan = plan_batches(case)
     if before_tracking is not None:
         before_tracking.fits(plan)         # before a batch too large for memory is sampled
@@ -472,6 +476,22 @@ class SolvedFlow:
     planned: object = None          # IntegrationPlan or None
 
 
+def _time_resolved(case: Case, sc: Scene, progress: Progress, use_cache: bool, why: str,
+                   ns: bool, warm):
+    """(the time-integrated flow of the scene, whether it was cached), for the reason ``why``."""
+    start = "the previous epoch's last state" if getattr(warm, "snapshots", None) is not None \
+        else "the Stokes flow"
+    progress.stage(f"{why}; integrating the flow in time instead from {start} "
+                   f"(physics.unsteady_flow = \"auto\"; numerics.unsteady_*), which takes minutes")
+    flow, cached = solve_flow(
+        case, sc.domain, sc.fluid, ns, sc.gap, use_cache, warm=warm, time_resolved=why,
+        progress=lambda f: progress.fraction("integrating the flow in time", f))
+    progress.stage("flow: " + flow.report.summary() + (
+        "; tracking through its snapshots, looped over the window" if flow.snapshots is not None
+        else "; tracking through the settled flow"))
+    return flow, cached
+
+
 def _planned_flow(case: Case, sc: Scene, progress: Progress, why: str, ns: bool) -> SolvedFlow:
     """A dry run's flow where a run would integrate in time: the plan, and the Stokes flow."""
     from .flowcache import plan_time_resolved
@@ -487,34 +507,36 @@ def _planned_flow(case: Case, sc: Scene, progress: Progress, why: str, ns: bool)
 def solve(case: Case, sc: Scene, progress: Progress, use_cache: bool, warm=None,
           dry_run: bool = False) -> SolvedFlow:
     """Step 2: the flow, Navier–Stokes or Stokes by the gap Reynolds number (or as forced);
-    ``warm``, a neighbouring flow Newton starts from. A ``dry_run`` plans a time integration
-    instead of running it, and goes on with the Stokes flow."""
+    ``warm``, a neighbouring flow Newton starts from. Where the steady solve fails, or
+    ``warm`` was unsteady (a later service epoch of a time-resolved flow), the flow is
+    integrated in time (from ``warm``'s last state when there is one). A ``dry_run`` plans
+    a time integration instead of running it, and goes on with the Stokes flow."""
     from ..coupling.regimes import solver_decision
     at_gap = estimate_case(case, sc.gap)   # the dimensions the estimates read
     ns = solver_decision(at_gap, sc.fluid.rho, sc.fluid.mu).on
     progress.stage(f"solving the flow ({'Navier-Stokes' if ns else 'Stokes'}, "
                    f"{sc.domain.n_elements} elements){sc.label}")
-    try:
-        flow, cached = solve_flow(case, sc.domain, sc.fluid, ns, sc.gap, use_cache, warm=warm)
-    except SolverError as exc:
-        failed = f"{exc} [{_failed_reynolds(case, at_gap, sc.fluid, exc.reached)}]"
-        if not ns or case.physics.unsteady_flow == "off":
-            raise SolverError(failed, residual=exc.residual, reached=exc.reached) from None
-        why = f"the steady Navier-Stokes solve failed: {failed}"
-        if dry_run:
-            return _planned_flow(case, sc, progress, why, ns)
-        progress.stage(f"{why}; integrating the flow in time instead (physics.unsteady_flow = "
-                       f"\"auto\"; numerics.unsteady_*), which takes minutes")
+    unsteady_warm = getattr(warm, "snapshots", None) is not None
+    if ns and unsteady_warm and case.physics.unsteady_flow != "off":
+        # the neighbouring flow had no steady state: neither has this one, within the ≤ 5 %
+        # gap change of a service epoch; integrate again from its last state
+        why = "the previous service epoch's flow was unsteady"
+        flow, cached = _time_resolved(case, sc, progress, use_cache, why, ns, warm)
+    else:
         try:
-            flow, cached = solve_flow(
-                case, sc.domain, sc.fluid, ns, sc.gap, use_cache, time_resolved=why,
-                progress=lambda f: progress.fraction("integrating the flow in time", f))
-        except SolverError as unsteady:
-            raise SolverError(f"{failed}; {unsteady}", residual=exc.residual,
-                              reached=exc.reached) from None
-        progress.stage("flow: " + flow.report.summary() + (
-            "; tracking through its snapshots, looped over the window" if flow.snapshots is not None
-            else "; tracking through the settled flow"))
+            flow, cached = solve_flow(case, sc.domain, sc.fluid, ns, sc.gap, use_cache, warm=warm)
+        except SolverError as exc:
+            failed = f"{exc} [{_failed_reynolds(case, at_gap, sc.fluid, exc.reached)}]"
+            if not ns or case.physics.unsteady_flow == "off":
+                raise SolverError(failed, residual=exc.residual, reached=exc.reached) from None
+            why = f"the steady Navier-Stokes solve failed: {failed}"
+            if dry_run:
+                return _planned_flow(case, sc, progress, why, ns)
+            try:
+                flow, cached = _time_resolved(case, sc, progress, use_cache, why, ns, warm)
+            except SolverError as unsteady:
+                raise SolverError(f"{failed}; {unsteady}", residual=exc.residual,
+                                  reached=exc.reached) from None
     if case.drive.pressure_drop is not None:   # (a flow-rate drive has no Δp to estimate from)
         from ..flow.heating import describe as describe_corrections, leakage_corrections
         corrections = leakage_corrections(case.drive.pressure_drop, case.fuel.temperature,

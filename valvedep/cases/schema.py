@@ -174,6 +174,9 @@ class NumericsCase:
                                  "element size across the gap / the Stokes flow's largest speed")
     unsteady_spinup: float = _f(5.0, None, 0.1, 1000.0, "time-integrated flow: spin-up from the "
                                 "Stokes flow, in land transit times")
+    unsteady_epoch_spinup: float = _f(1.0, None, 0.1, 1000.0, "time-integrated flow of a later "
+                                      "service epoch: spin-up from the previous epoch's last "
+                                      "state, in land transit times")
     unsteady_window: float = _f(2.0, None, 0.1, 1000.0, "time-integrated flow: window of stored "
                                 "snapshots after the spin-up (looped by the tracker), in land transit times")
     unsteady_snapshots: int = _f(40, "int", 2, 10_000, "time-integrated flow: snapshots over the window")

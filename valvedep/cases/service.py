@@ -184,7 +184,9 @@ def run_service(case, first, progress, timings: dict, use_cache: bool, executor=
             break
         t0 = time.perf_counter()
         domain = narrowed(base, stations, deposit[0], deposit[1])
-        tracked = track_epoch(case, gap, 0, Progress(enabled=False), timings, use_cache,
+        quiet_epoch = Progress(progress.enabled, stages=False,
+                               suffix=f" (service epoch {len(epochs)})")
+        tracked = track_epoch(case, gap, 0, quiet_epoch, timings, use_cache,
                               PassCheckpoints(None, False, None, len(epochs), gap), domain=domain,
                               quiet=True, select=entering, warm=flow, stations=stations,
                               executor=executor)

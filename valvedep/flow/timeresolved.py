@@ -198,15 +198,28 @@ def plan_integration(domain, stokes: FlowField, *, courant: float = COURANT,
                            every=max(1, n_win // max(1, snapshots)), courant=courant)
 
 
+def restart_state(flow) -> np.ndarray | None:
+    """The velocity coefficients a later integration of a neighbouring scene (the same mesh
+    topology: a scene narrowed by a deposit) starts from: the last stored state of a
+    time-integrated ``flow`` (its last snapshot, or the state it settled to), or None when
+    ``flow`` was not integrated in time."""
+    if not isinstance(getattr(flow, "report", None), TimeResolvedReport):
+        return None
+    if flow.snapshots is not None and len(flow.snapshots):
+        return np.array(flow.snapshots.velocity[-1])
+    return np.array(flow.velocity_coefficients)
+
+
 def integrate_scene(domain, fluid, drive, *, courant: float = COURANT,
                     spinup: float = SPINUP_TRANSITS, window: float = WINDOW_TRANSITS,
                     snapshots: int = SNAPSHOTS, why: str = "", linear_solver: str = "auto",
-                    start: FlowField | None = None, convection: str = CONVECTION,
+                    start: FlowField | np.ndarray | None = None, convection: str = CONVECTION,
                     max_steps: int | None = None, progress=None, grad_div: float = GRAD_DIV,
                     backflow: tuple = BACKFLOW) -> FlowField:
     """The flow of ``domain`` by time integration from the Stokes flow, or from ``start`` (a
-    FlowField of the same scene; the step and the transit time are still the Stokes
-    flow's), as the module notes say; ``progress`` (callable(float)) is told the fraction
+    FlowField of the same scene, or velocity coefficients on its space, such as
+    :func:`restart_state`'s; the step and the transit time are still the Stokes flow's), as
+    the module notes say; ``progress`` (callable(float)) is told the fraction
     of the integration done after every step. ``grad_div`` (in viscosities) and ``backflow``
     (open boundaries with the backflow term): the stabilisation of the scheme.
 
@@ -224,7 +237,11 @@ def integrate_scene(domain, fluid, drive, *, courant: float = COURANT,
     from .solver import solve
     from .stability import scene_stability
     stokes = solve(domain, fluid, drive, navier_stokes=False, linear_solver=linear_solver)
-    start = stokes if start is None else start
+    start = stokes.velocity_coefficients if start is None else getattr(
+        start, "velocity_coefficients", start)
+    if np.shape(start) != np.shape(stokes.velocity_coefficients):
+        raise SolverError(f"the start of the time integration has {np.size(start)} velocity "
+                          f"coefficients, the scene's space {stokes.velocity_coefficients.size}")
     plan = plan_integration(domain, stokes, courant=courant, spinup=spinup, window=window,
                             snapshots=snapshots)
     dt, t_spin, t_end, every = plan.dt, plan.t_spinup, plan.t_end, plan.every
@@ -234,7 +251,7 @@ def integrate_scene(domain, fluid, drive, *, courant: float = COURANT,
             f"numerics.unsteady_max_steps = {max_steps}; raise it to run it ({plan.wall_time()}; "
             f"docs/unsteady-flow.md)")
     t0 = time.perf_counter()
-    res = scene_stability(domain, fluid, drive, start.velocity_coefficients, dt=dt, t_end=t_end,
+    res = scene_stability(domain, fluid, drive, np.asarray(start, float), dt=dt, t_end=t_end,
                           probe=_probe(domain), outlet="outlet", perturbation=0.0,
                           transient_fraction=t_spin / t_end, snapshot_every=every,
                           linear_solver=linear_solver, convection=convection,
