@@ -26,8 +26,9 @@ FIELD_CACHE_ENV = "VALVEDEP_CACHE"
 #: — is solved again and a run's results do not depend on what a cache holds. 2: the
 #: mesh-sequenced start of the Navier–Stokes solve.
 SOLVER_REVISION = 2
-#: The same for a time-integrated flow. 1: PARDISO by its phases, a factorisation per step.
-TIME_RESOLVED_REVISION = 1
+#: The same for a time-integrated flow. 2: PARDISO by its phases, two GMRES iterations on old
+#: factors before a new factorisation.
+TIME_RESOLVED_REVISION = 2
 
 
 def fluid_of(case: Case):

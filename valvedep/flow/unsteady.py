@@ -225,35 +225,35 @@ class LaggedFactorization:
     preconditioner: each solve is right-preconditioned GMRES
     (:func:`~valvedep.flow.linsolve.gmres`) from the previous solution to a relative residual
     of ``rtol``; when it needs more than ``max_iterations`` iterations the current matrix is
-    factorised afresh (and solved directly). With
-    ``max_iterations = 0`` every step is factorised (a direct solve per step, and one step
-    of iterative refinement).
+    factorised afresh (and solved directly, with one step of iterative refinement); after
+    a failed GMRES the next ``min(2^k, backoff)`` solves (k failures in a row) are direct
+    without trying it (``backoff`` 0: always try). With ``max_iterations = 0`` every step
+    is factorised.
 
     Factorisation (``linear_solver="auto"``): PARDISO where pypardiso is installed, called
     by its phases (:class:`~valvedep.flow.linsolve.Factorization`: the analysis once for
-    the step's fixed pattern, a numerical factorisation per step, solves without MKL's own
-    refinement), and then a direct solve every step (``max_iterations`` None means 0): its
-    factorisation of these systems is about 5 times faster than SuperLU's and fills half as
-    much, so factorising is cheaper than five preconditioned iterations. Elsewhere SuperLU
-    (``scipy.sparse.linalg.splu``, COLAMD) with ``max_iterations`` 12. Per step, from the
-    Stokes flow, SuperLU's path takes 3.2, 1.1 and 1.9 times the PARDISO one on the worn land
-    (14.7 k DOFs), the servo land (22.6 k) and the metering edge (34.5 k); the final states
-    differ by 5·10⁻⁹–1·10⁻⁷ of the largest velocity, the GMRES tolerance's size
-    (``python benchmarks/transient_solver.py``).
+    the step's fixed pattern, a numerical factorisation when needed, solves without MKL's
+    own refinement), with ``max_iterations`` 2 and ``backoff`` 16: its factorisation of
+    these systems is about 5 times faster than SuperLU's and fills half as much, so more
+    than two preconditioned iterations cost more than factorising again; a flow near a
+    steady state keeps its factors (its GMRES converges at once), a flow moving fast
+    factorises every step. Elsewhere SuperLU (``scipy.sparse.linalg.splu``, COLAMD) with
+    ``max_iterations`` 12 and no backoff (``python benchmarks/transient_solver.py``
+    measures both).
     """
 
     def __init__(self, linear_solver: str = "auto", max_iterations: int | None = None,
-                 rtol: float = 1e-10) -> None:
+                 rtol: float = 1e-10, backoff: int | None = None) -> None:
         self.linear_solver = linear_solver
+        pardiso = self.method() == "pardiso"
         if max_iterations is None:
-            max_iterations = 0 if self.method() == "pardiso" else 12
-        self.max_iterations = int(max_iterations)
+            max_iterations = 2 if pardiso else 12
+        if backoff is None:
+            backoff = 16 if pardiso else 0
+        self.max_iterations, self.backoff = int(max_iterations), int(backoff)
         self.rtol = float(rtol)
-        self.factorisations = 0
-        self.iterations = 0
-        self._solve = None
         self._pardiso = None
-        self._x = None
+        self.reset()
 
     def _factor(self, A) -> None:
         from . import linsolve
@@ -279,17 +279,27 @@ class LaggedFactorization:
             return "pardiso"
         return "superlu"
 
+    def reset(self) -> None:
+        """Forget the factors, the last solution and the counts (a new integration)."""
+        self.factorisations = self.iterations = 0
+        self._solve, self._x = None, None
+        self._fails = self._skip = 0
+
     def solve(self, A, b: np.ndarray) -> np.ndarray:
         """``A⁻¹ b`` (to ``rtol`` when iterating)."""
         from .linsolve import gmres
-        if self._solve is not None and self.max_iterations > 0 and self._x is not None \
+        if self._skip > 0:
+            self._skip -= 1                   # GMRES failed just before: factorise directly
+        elif self._solve is not None and self.max_iterations > 0 and self._x is not None \
                 and len(self._x) == len(b):
             x, count, converged = gmres(A, b, self._x, self._solve, self.rtol,
                                         self.max_iterations)
             self.iterations += count
             if converged and np.all(np.isfinite(x)):
-                self._x = x
+                self._x, self._fails = x, 0
                 return x
+            self._fails += 1
+            self._skip = min(2 ** self._fails, self.backoff) if self.backoff else 0
         self._factor(A)
         x = self._solve(b)
         # one step of iterative refinement keeps the direct solve at the GMRES tolerance
