@@ -113,9 +113,10 @@ def test_later_service_epochs_restart_from_the_last_state_without_a_steady_attem
     assert later and all(c[0] == "integrate" for c in later), kinds
     first = calls[1]
     assert first[1] is None and first[2] == pytest.approx(0.3)      # the Stokes start
+    assert not first[3].report.restarted
     for before, c in zip(calls[1:], later):
         flow = before[3]
-        assert c[2] == pytest.approx(0.2)
+        assert c[2] == pytest.approx(0.2) and c[3].report.restarted
         last = flow.snapshots.velocity[-1] if flow.snapshots is not None else \
             flow.velocity_coefficients
         np.testing.assert_array_equal(c[1], last)

@@ -106,6 +106,9 @@ def test_an_integration_restarts_from_a_neighbouring_flows_last_state(scene):
     # and 0.41)
     assert g.leakage_flow_rate() == pytest.approx(f.leakage_flow_rate(), rel=1e-3)
     assert np.abs(g.velocity_coefficients - last).max() < 0.2 * np.abs(last).max()
+    assert g.report.restarted and not f.report.restarted
+    assert "from the previous state" in g.report.summary()
+    assert "from the Stokes flow" in f.report.summary()
     with pytest.raises(SolverError, match="velocity coefficients"):
         integrate_scene(dom, fl, dr, spinup=0.1, window=0.1, start=np.zeros(7))
 

@@ -478,11 +478,10 @@ class SolvedFlow:
 
 def _time_resolved(case: Case, sc: Scene, progress: Progress, use_cache: bool, why: str,
                    ns: bool, warm):
-    """(the time-integrated flow of the scene, whether it was cached), for the reason ``why``."""
-    start = "the previous epoch's last state" if getattr(warm, "snapshots", None) is not None \
-        else "the Stokes flow"
-    progress.stage(f"{why}; integrating the flow in time instead from {start} "
-                   f"(physics.unsteady_flow = \"auto\"; numerics.unsteady_*), which takes minutes")
+    """(the time-integrated flow of the scene, whether it was cached), for the reason ``why``
+    (from ``warm``'s last state where :func:`~.flowcache.solve_flow` can restart from it)."""
+    progress.stage(f"{why}; integrating the flow in time instead (physics.unsteady_flow = "
+                   f"\"auto\"; numerics.unsteady_*), which takes minutes")
     flow, cached = solve_flow(
         case, sc.domain, sc.fluid, ns, sc.gap, use_cache, warm=warm, time_resolved=why,
         progress=lambda f: progress.fraction("integrating the flow in time", f))

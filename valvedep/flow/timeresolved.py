@@ -77,6 +77,9 @@ class TimeResolvedReport:
         Grad-div penalty, in viscosities.
     backflow : tuple of str
         Open boundaries with the backflow term.
+    restarted : bool
+        The integration started from a given state (a neighbouring flow's, such as the
+        previous service epoch's), not from the Stokes flow.
     """
 
     steady: bool
@@ -95,6 +98,7 @@ class TimeResolvedReport:
     convection: str = CONVECTION
     grad_div: float = 0.0
     backflow: tuple = ("outlet",)
+    restarted: bool = False
     navier_stokes: bool = True
     converged: bool = True
     iterations: int = 0
@@ -104,8 +108,9 @@ class TimeResolvedReport:
         per = f", period {self.period:.3g} s" if self.period else ""
         state = "settled to a steady state" if self.steady else "unsteady"
         stab = f", grad-div {self.grad_div:g}" if self.grad_div else ""
+        start = "the previous state" if self.restarted else "the Stokes flow"
         return (f"time-integrated Navier-Stokes ({self.convection} convection{stab}, {self.n_dofs} "
-                f"DOFs, {self.steps} steps of "
+                f"DOFs, from {start}, {self.steps} steps of "
                 f"{self.dt:.3g} s, spin-up {self.t_spinup:.3g} s, window {self.t_window:.3g} s): "
                 f"{state}; outlet flow RMS/mean {self.rms_over_mean:.2e}, probe RMS/mean "
                 f"{self.probe_rms_over_mean:.2e}{per}")
@@ -115,7 +120,8 @@ class TimeResolvedReport:
              ("growth_rate", "growth_rate_per_s"), ("period", "period_s"), ("dt", "dt_s"),
              ("t_spinup", "spinup_s"), ("t_window", "window_s"), ("steps", "steps"),
              ("seconds", "seconds"), ("n_dofs", "n_dofs"), ("reason", "reason"), ("why", "why"),
-             ("convection", "convection"), ("grad_div", "grad_div"), ("backflow", "backflow"))
+             ("convection", "convection"), ("grad_div", "grad_div"), ("backflow", "backflow"),
+             ("restarted", "restarted"))
 
     def to_dict(self) -> dict:
         """JSON-able, SI (the keys of a run's summary ``flow_time_resolved``)."""
@@ -237,6 +243,7 @@ def integrate_scene(domain, fluid, drive, *, courant: float = COURANT,
     from .solver import solve
     from .stability import scene_stability
     stokes = solve(domain, fluid, drive, navier_stokes=False, linear_solver=linear_solver)
+    restarted = start is not None
     start = stokes.velocity_coefficients if start is None else getattr(
         start, "velocity_coefficients", start)
     if np.shape(start) != np.shape(stokes.velocity_coefficients):
@@ -276,7 +283,7 @@ def integrate_scene(domain, fluid, drive, *, courant: float = COURANT,
         period=res.period, dt=dt, t_spinup=t_spin, t_window=t_end - t_spin,
         steps=int(res.info["steps"]), seconds=seconds, n_dofs=int(res.info["n_dofs"]),
         reason=res.reason, why=why, convection=convection, grad_div=float(grad_div),
-        backflow=tuple(backflow), iterations=int(res.info["steps"]))
+        backflow=tuple(backflow), restarted=restarted, iterations=int(res.info["steps"]))
     if res.stable:
         u, p, kept = snaps.velocity[-1], snaps.pressure[-1], None
     else:
