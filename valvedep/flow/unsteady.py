@@ -458,7 +458,7 @@ class TransientSolver:
     lagged_iterations : int, optional
         GMRES iterations preconditioned by an earlier step's factorisation before the
         matrix is factorised again (:class:`LaggedFactorization`; 0: factorise every step;
-        None: the factorisation's default, 0 with PARDISO and 12 with SuperLU).
+        None: the factorisation's default, 2 with PARDISO and 12 with SuperLU).
     convection : {"convective", "skew"}
         Form of the convection term (:class:`ConvectionAssembler`). ``"convective"``
         (default) is the steady solver's form, so a steady solution is a fixed point of the
